@@ -1,0 +1,3 @@
+//! Model instances of the pgdsl DSL and the multimachine power-system plant.
+
+pub mod plant;

@@ -1,0 +1,1 @@
+//! The multimachine power-system plant, eqs. (1)–(13).
