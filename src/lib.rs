@@ -1,0 +1,4 @@
+//! The pgdsl suite: figures, reports and the `pgdsl` command-line tool built on the
+//! `pgdsl` runtime and the `systems` crate.
+
+pub mod plot;

@@ -1,0 +1,1 @@
+//! Model instances written in the `backstepping!` DSL.
