@@ -1,9 +1,29 @@
-//! The `backstepping!` DSL.
+//! The `backstepping!` DSL: a lower-triangular interconnected subsystem in,
+//! its decentralized robust backstepping controller out, as plain Rust.
+//!
+//! The pipeline (see `expand`) works on `proc_macro2` only; this file is the
+//! one place that touches `proc_macro`, so every stage is unit-testable.
+
+mod ast;
+mod check;
+mod emit;
+mod errors;
+mod expand;
+mod fallback;
+mod kw;
+mod lower;
+mod parse;
+mod sym;
+mod synth;
+
+#[cfg(test)]
+mod tests;
+
 use proc_macro::TokenStream;
 
-/// Placeholder until the pipeline lands.
+/// Declares one subsystem of the class of synthesis.md §1 and emits its
+/// controller. See the `pgdsl` crate documentation for the syntax.
 #[proc_macro]
 pub fn backstepping(input: TokenStream) -> TokenStream {
-    let _ = input;
-    TokenStream::new()
+    expand::expand(input.into()).into()
 }

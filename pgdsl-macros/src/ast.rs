@@ -1,0 +1,136 @@
+//! The syntax tree of one `backstepping!` declaration. Every node keeps the
+//! span of the user's tokens so that later stages can point at them.
+
+use proc_macro2::Span;
+use syn::{Attribute, Ident, Visibility};
+
+use crate::sym::Rational;
+
+pub struct System {
+    pub attrs: Vec<Attribute>,
+    pub vis: Visibility,
+    pub name: Ident,
+    pub items: Vec<Item>,
+}
+
+pub enum Item {
+    /// `params { h, damping, … }`
+    Params(Span, Vec<Param>),
+    /// `z = [delta, omega];`
+    Z(Span, Vec<Ident>),
+    /// `chain = [p_m, x_e];`
+    Chain(Span, Vec<Ident>),
+    /// `input v_f;`
+    Input(Span, Ident),
+    /// `disturbance d;`
+    Disturbance(Span, Ident),
+    /// `interconnection gamma, eta;`
+    Interconnection(Span, Vec<Ident>),
+    /// `d/dt x = expr;`
+    Equation(Equation),
+    /// `|gamma| <= sum_j(…);`
+    Bound(Bound),
+    /// `output y = expr;`
+    Output(Output),
+    /// `weighting linear;` or `weighting sin;`
+    Weighting(Span, WeightingKind),
+}
+
+pub struct Output {
+    pub attrs: Vec<Attribute>,
+    pub span: Span,
+    pub name: Option<Ident>,
+    pub expr: Expr,
+}
+
+pub struct Param {
+    pub attrs: Vec<Attribute>,
+    pub name: Ident,
+}
+
+pub struct Equation {
+    pub attrs: Vec<Attribute>,
+    pub state: Ident,
+    pub rhs: Expr,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum WeightingKind {
+    /// φ linear: φ' constant (some bound term is linear).
+    Linear,
+    /// φ' = l + K ϖ(η(V0)) (all bound terms are sin-type), eq. (90).
+    Sin,
+}
+
+pub struct Bound {
+    pub symbol: Ident,
+    pub terms: Vec<BoundTerm>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum TermKind {
+    /// `coef[j] * |sin(z[j])|`
+    Sin,
+    /// `coef[j] * |z[j]|`
+    Linear,
+}
+
+pub struct BoundTerm {
+    pub coefficient: Ident,
+    pub kind: TermKind,
+    pub state: Ident,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum BinOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+}
+
+pub enum Expr {
+    Num(Span, Rational),
+    Ident(Ident),
+    Neg(Span, Box<Expr>),
+    Binary(Span, BinOp, Box<Expr>, Box<Expr>),
+    Pow(Span, Box<Expr>, Box<Expr>),
+    Call(Ident, Vec<Expr>),
+    Abs(Span, Box<Expr>),
+}
+
+impl Expr {
+    pub fn span(&self) -> Span {
+        match self {
+            Expr::Num(s, _) | Expr::Neg(s, _) | Expr::Binary(s, ..) | Expr::Pow(s, ..) | Expr::Abs(s, _) => {
+                *s
+            }
+            Expr::Ident(i) | Expr::Call(i, _) => i.span(),
+        }
+    }
+
+    /// Every identifier in the expression, left to right (function names excluded).
+    pub fn idents(&self) -> Vec<&Ident> {
+        let mut out = Vec::new();
+        self.collect_idents(&mut out);
+        out
+    }
+
+    fn collect_idents<'a>(&'a self, out: &mut Vec<&'a Ident>) {
+        match self {
+            Expr::Num(..) => {}
+            Expr::Ident(i) => out.push(i),
+            Expr::Neg(_, e) | Expr::Abs(_, e) => e.collect_idents(out),
+            Expr::Binary(_, _, a, b) | Expr::Pow(_, a, b) => {
+                a.collect_idents(out);
+                b.collect_idents(out);
+            }
+            Expr::Call(_, args) => args.iter().for_each(|a| a.collect_idents(out)),
+        }
+    }
+
+    /// The first occurrence of `name`, for error spans.
+    pub fn find(&self, name: &str) -> Option<Span> {
+        self.idents().into_iter().find(|i| *i == name).map(Ident::span)
+    }
+}
