@@ -2,3 +2,4 @@
 //! `pgdsl` runtime and the `systems` crate.
 
 pub mod plot;
+pub mod report;

@@ -1,5 +1,6 @@
 //! Model instances of the pgdsl DSL and the multimachine power-system plant.
 
 pub mod cases;
+pub mod design_file;
 pub mod models;
 pub mod plant;
