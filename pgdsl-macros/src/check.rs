@@ -31,15 +31,16 @@ pub enum Role {
 }
 
 impl Role {
+    /// What the name is, with its article: "`v_f` is the input".
     fn noun(self) -> &'static str {
         match self {
-            Role::Param(_) => "parameter",
-            Role::Z(_) => "z state",
-            Role::Chain(_) => "chain state",
-            Role::Input => "input",
-            Role::Disturbance => "disturbance",
-            Role::Interconnection(_) => "interconnection",
-            Role::Coefficient(_) => "bound coefficient",
+            Role::Param(_) => "a parameter",
+            Role::Z(_) => "a z state",
+            Role::Chain(_) => "a chain state",
+            Role::Input => "the input",
+            Role::Disturbance => "the disturbance",
+            Role::Interconnection(_) => "an interconnection",
+            Role::Coefficient(_) => "a bound coefficient",
         }
     }
 }
@@ -202,7 +203,7 @@ pub fn check(sys: System) -> syn::Result<Model> {
                 (Role::Z(_) | Role::Chain(_), Role::Z(_) | Role::Chain(_)) => {
                     format!("duplicate state `{key}`")
                 }
-                _ => format!("`{key}` is already declared as a {}", prev.noun()),
+                _ => format!("`{key}` is already declared as {}", prev.noun()),
             };
             errs.push(id.span(), what);
             return;
@@ -236,7 +237,7 @@ pub fn check(sys: System) -> syn::Result<Model> {
                 Some(prev) => errs.push(
                     t.coefficient.span(),
                     format!(
-                        "`{}` is already declared as a {}; a bound coefficient needs its own name",
+                        "`{}` is already declared as {}; a bound coefficient needs its own name",
                         t.coefficient,
                         prev.noun()
                     ),
@@ -261,31 +262,42 @@ pub fn check(sys: System) -> syn::Result<Model> {
 
     // Equations: exactly one per state.
     let mut slots: Vec<Option<Equation>> = (0..kappa + r).map(|_| None).collect();
+    let mut rejected = false;
     for eq in equations {
         match state_index(&eq.state) {
             None => {
                 let what = match roles.get(&eq.state.to_string()) {
                     Some(role) => format!(
-                        "`{}` is a {}, not a state: only states have equations `d/dt x = …`",
+                        "`{}` is {}, not a state: only states have equations `d/dt x = …`",
                         eq.state,
                         role.noun()
                     ),
-                    None => format!("`{}` is not a declared state", eq.state),
+                    None => match nearest(&eq.state.to_string(), z.iter().chain(&chain)) {
+                        Some(s) => format!("`{}` is not a declared state (did you mean `{s}`?)", eq.state),
+                        None => format!("`{}` is not a declared state", eq.state),
+                    },
                 };
                 errs.push(eq.state.span(), what);
+                rejected = true;
             }
             Some(k) if slots[k].is_some() => {
                 errs.push(eq.state.span(), format!("second equation for `{}`", eq.state));
+                rejected = true;
             }
             Some(k) => slots[k] = Some(eq),
         }
     }
+    // A rejected equation is most likely the missing one (a typo, a copy not
+    // renamed): report it alone rather than a second error for the same slip.
     for (k, slot) in slots.iter().enumerate() {
-        if slot.is_none() {
+        if slot.is_none() && !rejected {
             let s = if k < kappa { &z[k] } else { &chain[k - kappa] };
             errs.push(s.span(), format!("no equation `d/dt {s} = …` for state `{s}`"));
         }
     }
+    // The checks below read the equations: stop here if one is missing.
+    errs.finish()?;
+    let mut errs = Errors::new();
 
     // Symbols in equations: declared, and lower-triangular.
     for (k, eq) in slots.iter().enumerate() {
@@ -353,13 +365,20 @@ pub fn check(sys: System) -> syn::Result<Model> {
                 format!("interconnection `{s}` does not appear in any equation"),
             );
         } else if chain_uses > 1 || (chain_uses == 1 && z_uses > 0) {
+            // Point at the use on the second level it enters.
+            let second = if z_uses > 0 { uses[z_uses] } else { uses[1] };
+            let eq = slots[second].as_ref().expect("a use is in an equation");
+            let first = &slots[uses[0]].as_ref().expect("a use is in an equation").state;
             errs.push(
-                s.span(),
-                format!("interconnection `{s}` appears at more than one level; declare one interconnection per level"),
+                eq.rhs.find(&s.to_string()).unwrap_or(s.span()),
+                format!(
+                    "interconnection `{s}` appears at more than one level (it already enters `d/dt {first}`); declare one interconnection per level"
+                ),
             );
         }
     }
     let mut bound_slots: Vec<Option<Bound>> = interconnections.iter().map(|_| None).collect();
+    let mut rejected = false;
     for b in bounds {
         match roles.get(&b.symbol.to_string()) {
             Some(Role::Interconnection(i)) => {
@@ -381,7 +400,7 @@ pub fn check(sys: System) -> syn::Result<Model> {
                         Some(other) => errs.push(
                             t.state.span(),
                             format!(
-                                "interconnection bounds depend on z states; `{}` is a {}",
+                                "interconnection bounds depend on z states; `{}` is {}",
                                 t.state,
                                 other.noun()
                             ),
@@ -391,25 +410,33 @@ pub fn check(sys: System) -> syn::Result<Model> {
                 }
                 bound_slots[i] = Some(b);
             }
-            Some(other) => errs.push(
-                b.symbol.span(),
-                format!(
-                    "`{}` is a {}; bounds `|Δ| <= …` are declared for interconnections",
-                    b.symbol,
-                    other.noun()
-                ),
-            ),
-            None => errs.push(
-                b.symbol.span(),
-                format!(
-                    "`{}` is not a declared interconnection (add `interconnection {};`)",
-                    b.symbol, b.symbol
-                ),
-            ),
+            Some(other) => {
+                errs.push(
+                    b.symbol.span(),
+                    format!(
+                        "`{}` is {}; bounds `|Δ| <= …` are declared for interconnections",
+                        b.symbol,
+                        other.noun()
+                    ),
+                );
+                rejected = true;
+            }
+            None => {
+                let sym = &b.symbol;
+                let what = match nearest(&sym.to_string(), &interconnections) {
+                    Some(s) => format!("`{sym}` is not a declared interconnection (did you mean `{s}`?)"),
+                    None => {
+                        format!("`{sym}` is not a declared interconnection (add `interconnection {sym};`)")
+                    }
+                };
+                errs.push(sym.span(), what);
+                rejected = true;
+            }
         }
     }
+    // As for equations: a rejected bound is most likely the missing one.
     for (s, b) in interconnections.iter().zip(&bound_slots) {
-        if b.is_none() {
+        if b.is_none() && !rejected {
             errs.push(
                 s.span(),
                 format!("no bound `|{s}| <= sum_j(…)` for interconnection `{s}`"),
@@ -425,7 +452,7 @@ pub fn check(sys: System) -> syn::Result<Model> {
             Some(other) => errs.push(
                 id.span(),
                 format!(
-                    "the output is a linear function of the z states; `{key}` is a {}",
+                    "the output is a linear function of the z states; `{key}` is {}",
                     other.noun()
                 ),
             ),
@@ -481,15 +508,22 @@ pub fn check(sys: System) -> syn::Result<Model> {
 
 /// "undeclared symbol `gama`", with a suggestion when a declared name is close.
 fn undeclared(name: &str, roles: &BTreeMap<String, Role>) -> String {
-    let best = roles
-        .keys()
-        .map(|k| (edit_distance(name, k), k))
-        .filter(|(d, k)| *d <= 2 && *d < k.len())
-        .min();
-    match best {
-        Some((_, k)) => format!("undeclared symbol `{name}` (did you mean `{k}`?)"),
+    match nearest(name, roles.keys()) {
+        Some(k) => format!("undeclared symbol `{name}` (did you mean `{k}`?)"),
         None => format!("undeclared symbol `{name}`"),
     }
+}
+
+/// The candidate closest to `name`, if it is a plausible typo of it
+/// (at most two edits, and fewer edits than the candidate has letters).
+pub fn nearest<T: ToString>(name: &str, candidates: impl IntoIterator<Item = T>) -> Option<String> {
+    candidates
+        .into_iter()
+        .map(|k| k.to_string())
+        .map(|k| (edit_distance(name, &k), k))
+        .filter(|(d, k)| *d <= 2 && *d < k.chars().count())
+        .min()
+        .map(|(_, k)| k)
 }
 
 fn edit_distance(a: &str, b: &str) -> usize {

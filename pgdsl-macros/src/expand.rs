@@ -1,9 +1,10 @@
 //! The pipeline, top to bottom:
-//! parse → check → lower to symbolic IR → synthesize → simplify/CSE → emit.
+//! parse → check → lower to symbolic IR → synthesize → share/CSE → emit.
 //!
 //! Simplification is not a pass of its own: the arena's constructors keep
-//! every expression canonical as it is built, and common subexpressions are
-//! bound when the emitter prints (see `sym` and `emit::cse`).
+//! every expression canonical as it is built. Sharing inside n-ary sums and
+//! products (`share`) runs per emitted function, and common subexpressions
+//! are bound by use counts when the emitter prints (`emit::cse`).
 
 use proc_macro2::{Group, Span, TokenStream, TokenTree};
 use quote::quote;
@@ -32,7 +33,7 @@ pub fn expand(input: TokenStream) -> TokenStream {
         );
         return skeleton.with_error(e);
     }
-    let emitted = emit::emit(&model, &ir, &synthesis);
+    let emitted = emit::emit(&model, &mut ir, &synthesis);
     let source = pretty(&emitted.items);
     let items = &emitted.items;
     let name = &model.name;

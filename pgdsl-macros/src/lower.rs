@@ -12,7 +12,7 @@ use proc_macro2::Span;
 use syn::Ident;
 
 use crate::ast::{BinOp, Expr};
-use crate::check::Model;
+use crate::check::{Model, Role};
 use crate::errors::Errors;
 use crate::sym::{Arena, Func, Id, Sym};
 
@@ -56,6 +56,14 @@ pub struct Ir {
     pub output: Vec<Id>,
 }
 
+impl Ir {
+    /// Nodes in the arena (for growth measurements).
+    #[cfg(test)]
+    pub fn arena_len(&self) -> usize {
+        self.arena.len()
+    }
+}
+
 pub fn lower(model: &Model) -> syn::Result<Ir> {
     let mut arena = Arena::new();
     let kappa = model.kappa();
@@ -93,6 +101,10 @@ pub fn lower(model: &Model) -> syn::Result<Ir> {
                 errs.push_err(e);
                 rhs.push(arena.zero());
             }
+        }
+        if arena.overflowed() {
+            // Sticky: every later expression would report it again.
+            return Err(errs.finish().unwrap_err());
         }
     }
     let output_expr = lower_expr(&mut arena, &by_name, &model.output.expr);
@@ -132,6 +144,19 @@ pub fn lower(model: &Model) -> syn::Result<Ir> {
 }
 
 fn lower_expr(arena: &mut Arena, names: &HashMap<String, Sym>, e: &Expr) -> syn::Result<Id> {
+    let id = lower_node(arena, names, e)?;
+    // Constant folding that overflows yields 0: stop at the innermost culprit
+    // before it turns into a spurious zero gain or division by zero.
+    if arena.overflowed() {
+        return Err(syn::Error::new(
+            e.span(),
+            "this constant is too large or too small to be kept exact (128-bit rationals)",
+        ));
+    }
+    Ok(id)
+}
+
+fn lower_node(arena: &mut Arena, names: &HashMap<String, Sym>, e: &Expr) -> syn::Result<Id> {
     Ok(match e {
         Expr::Num(_, r) => arena.num(*r),
         Expr::Ident(i) => match names.get(&i.to_string()) {
@@ -164,7 +189,7 @@ fn lower_expr(arena: &mut Arena, names: &HashMap<String, Sym>, e: &Expr) -> syn:
             let Some(e) = arena.as_num(x) else {
                 return Err(syn::Error::new(
                     exp.span(),
-                    "the exponent must be a constant number, e.g. `x^2` or `x^(1/2)`",
+                    "the exponent must be a number known at compile time, e.g. `x^2` or `x^(1/2)`",
                 ));
             };
             if arena.is_zero(b) && e.is_negative() {
@@ -284,6 +309,8 @@ impl Splitter<'_> {
         let dname = self.model.disturbance.as_ref().map(|d| d.to_string());
 
         // Exogenous inputs enter affinely, with coefficients free of them and of ξ_{m+1}/u.
+        // One error per symbol: a non-affine one is not checked again against B below.
+        let mut non_additive: BTreeSet<String> = BTreeSet::new();
         for k in 0..n {
             let next = if k < kappa {
                 None
@@ -295,7 +322,7 @@ impl Splitter<'_> {
             let mut forbidden = exogenous.clone();
             forbidden.extend(next);
             let eq_state = self.model.equations[k].state.to_string();
-            let check = |sp: &mut Self, coef: Id, what: &str| {
+            let check = |sp: &mut Self, coef: Id, what: &str, non_additive: &mut BTreeSet<String>| {
                 for &f in &forbidden {
                     if sp.arena.depends_on(coef, f) {
                         let span = sp.span_of(k, what);
@@ -304,16 +331,17 @@ impl Splitter<'_> {
                             span,
                             format!("`{what}` must enter `d/dt {eq_state}` additively, with a coefficient that does not depend on `{other}`"),
                         );
+                        non_additive.insert(what.to_owned());
                         return;
                     }
                 }
             };
             if let Some(dn) = &dname {
-                check(self, dist[k], dn);
+                check(self, dist[k], dn, &mut non_additive);
             }
             for (s, c) in coupling[k].clone().iter().enumerate() {
                 let name = self.model.interconnections[s].to_string();
-                check(self, *c, &name);
+                check(self, *c, &name, &mut non_additive);
             }
         }
 
@@ -343,7 +371,8 @@ impl Splitter<'_> {
             let at_zero = self.zero_map(&linear_in);
             let f0 = self.arena.subst(f, &at_zero);
             if !self.arena.is_zero(f0) && self.errs.is_empty() {
-                let span = self.model.equations[i].state.span();
+                let eq = &self.model.equations[i];
+                let span = constant_term(&eq.rhs, self.model).map_or(eq.state.span(), Expr::span);
                 self.errs.push(
                     span,
                     format!("`d/dt {eq_state}` has a constant term: the z-block must vanish at the origin (z' = A z + B ξ₁ + …)"),
@@ -383,15 +412,19 @@ impl Splitter<'_> {
             g
         };
         let k0 = match &dname {
-            Some(dn) => matched(self, dist[..kappa].to_vec(), dn),
-            None => self.arena.zero(),
+            Some(dn) if !non_additive.contains(dn) => matched(self, dist[..kappa].to_vec(), dn),
+            _ => self.arena.zero(),
         };
         let mut z_coupling = Vec::new();
         let mut level = Vec::new();
         for s in 0..syms.interconnections.len() {
             let column: Vec<Id> = coupling[..kappa].iter().map(|row| row[s]).collect();
             let name = self.model.interconnections[s].to_string();
-            z_coupling.push(matched(self, column.clone(), &name));
+            if non_additive.contains(&name) {
+                z_coupling.push(self.arena.zero());
+            } else {
+                z_coupling.push(matched(self, column.clone(), &name));
+            }
             let lvl = (0..n).find(|&k| !self.arena.is_zero(coupling[k][s]));
             level.push(match lvl {
                 Some(k) if k >= kappa => k - kappa + 1,
@@ -460,8 +493,9 @@ impl Splitter<'_> {
         let zero_z = self.zero_map(&syms.states[..kappa]);
         let y0 = self.arena.subst(output, &zero_z);
         if !self.arena.is_zero(y0) {
+            let span = constant_term(&self.model.output.expr, self.model).map_or(out_span, Expr::span);
             self.errs
-                .push(out_span, "the output must vanish at the origin (y = C z)");
+                .push(span, "the output must vanish at the origin (y = C z)");
         }
 
         let arena = std::mem::take(&mut self.arena);
@@ -482,5 +516,28 @@ impl Splitter<'_> {
                 output: c,
             },
         )
+    }
+}
+
+/// For a spanned error only: the first part of `e` made of parameters and
+/// numbers alone that is added to the rest — the likely offset, `omega_s` in
+/// `omega - omega_s` or `p_m0` in `k * (p_m - p_m0)`.
+fn constant_term<'e>(e: &'e Expr, model: &Model) -> Option<&'e Expr> {
+    let constant = |e: &Expr| {
+        e.idents()
+            .iter()
+            .all(|i| *i == "pi" || matches!(model.roles.get(&i.to_string()), Some(Role::Param(_))))
+    };
+    if constant(e) {
+        return Some(e);
+    }
+    match e {
+        Expr::Binary(_, BinOp::Add | BinOp::Sub, a, b) => {
+            constant_term(a, model).or_else(|| constant_term(b, model))
+        }
+        Expr::Neg(_, a) => constant_term(a, model),
+        Expr::Binary(_, BinOp::Mul, a, b) if constant(a) => constant_term(b, model),
+        Expr::Binary(_, BinOp::Mul | BinOp::Div, a, b) if constant(b) => constant_term(a, model),
+        _ => None,
     }
 }

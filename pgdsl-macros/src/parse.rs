@@ -148,9 +148,36 @@ impl Parse for Item {
             input.parse::<Token![;]>()?;
             Ok(Item::Weighting(k.span, kind))
         } else {
-            Err(la.error())
+            Err(unknown_item(input))
         }
     }
+}
+
+const ITEMS: &str = "`params`, `z`, `chain`, `input`, `disturbance`, `interconnection`, \
+                     `d/dt x = …`, `|Δ| <= sum_j(…)`, `output` or `weighting`";
+
+/// "unknown declaration `disturbence` (did you mean `disturbance`?)".
+fn unknown_item(input: ParseStream) -> syn::Error {
+    const KEYWORDS: &[&str] = &[
+        "params",
+        "z",
+        "chain",
+        "input",
+        "disturbance",
+        "interconnection",
+        "output",
+        "weighting",
+    ];
+    if let Some((word, _)) = input.cursor().ident() {
+        let name = word.to_string();
+        if let Some(k) = crate::check::nearest(&name, KEYWORDS) {
+            return syn::Error::new(
+                word.span(),
+                format!("unknown declaration `{name}` (did you mean `{k}`?)"),
+            );
+        }
+    }
+    input.error(format!("expected a declaration: {ITEMS}"))
 }
 
 impl Parse for Param {
@@ -173,7 +200,9 @@ fn parse_bound(input: ParseStream) -> syn::Result<Bound> {
     parenthesized!(inner in input);
     let mut terms = vec![parse_bound_term(&inner)?];
     while !inner.is_empty() {
-        inner.parse::<Token![+]>()?;
+        inner
+            .parse::<Token![+]>()
+            .map_err(|e| syn::Error::new(e.span(), "expected `+` or `)` after a bound term"))?;
         terms.push(parse_bound_term(&inner)?);
     }
     input.parse::<Token![;]>()?;
@@ -183,39 +212,46 @@ fn parse_bound(input: ParseStream) -> syn::Result<Bound> {
 const TERM_SHAPE: &str =
     "a bound term reads `coef[j] * |sin(z[j])|` or `coef[j] * |z[j]|`, with `z` a state of the z-block";
 
+/// One error at the unexpected token, saying what a term looks like.
+fn shape(e: syn::Error) -> syn::Error {
+    syn::Error::new(e.span(), format!("{e}: {TERM_SHAPE}"))
+}
+
+/// `name[j]`.
 fn indexed_by_j(input: ParseStream) -> syn::Result<Ident> {
-    let name: Ident = input.parse()?;
+    let name: Ident = input.parse().map_err(shape)?;
+    let index_j = |span| {
+        syn::Error::new(
+            span,
+            format!("bounds sum over the subsystems `j`: write `{name}[j]`"),
+        )
+    };
+    if !input.peek(syn::token::Bracket) {
+        return Err(index_j(name.span()));
+    }
     let idx;
-    bracketed!(idx in input);
-    idx.parse::<kw::j>()
-        .map_err(|e| syn::Error::new(e.span(), "bounds sum over the subsystems `j`: write `[j]`"))?;
-    if !idx.is_empty() {
-        return Err(idx.error("expected `[j]`"));
+    let brackets = bracketed!(idx in input);
+    if idx.parse::<kw::j>().is_err() || !idx.is_empty() {
+        return Err(index_j(brackets.span.join()));
     }
     Ok(name)
 }
 
 fn parse_bound_term(input: ParseStream) -> syn::Result<BoundTerm> {
-    let start = input.span();
-    let shape = |e: syn::Error| {
-        let mut err = syn::Error::new(start, TERM_SHAPE);
-        err.combine(e);
-        err
-    };
-    let coefficient = indexed_by_j(input).map_err(shape)?;
+    let coefficient = indexed_by_j(input)?;
     input.parse::<Token![*]>().map_err(shape)?;
     input.parse::<Token![|]>().map_err(shape)?;
     let (kind, state) = if input.peek(kw::sin) && input.peek2(syn::token::Paren) {
         input.parse::<kw::sin>()?;
         let arg;
         parenthesized!(arg in input);
-        let s = indexed_by_j(&arg).map_err(shape)?;
+        let s = indexed_by_j(&arg)?;
         if !arg.is_empty() {
             return Err(shape(arg.error("expected `)`")));
         }
         (TermKind::Sin, s)
     } else {
-        (TermKind::Linear, indexed_by_j(input).map_err(shape)?)
+        (TermKind::Linear, indexed_by_j(input)?)
     };
     input.parse::<Token![|]>().map_err(shape)?;
     Ok(BoundTerm {
@@ -298,8 +334,12 @@ fn parse_number(lit: &Lit) -> syn::Result<(Span, Rational)> {
             format!("numbers are real constants: remove the `{suffix}` suffix"),
         ));
     }
-    let r = Rational::parse_decimal(digits)
-        .ok_or_else(|| syn::Error::new(span, "this number is too large to be kept exact"))?;
+    let r = Rational::parse_decimal(digits).ok_or_else(|| {
+        syn::Error::new(
+            span,
+            "this number is too large or too small to be kept exact (128-bit rationals)",
+        )
+    })?;
     Ok((span, r))
 }
 

@@ -104,7 +104,7 @@ pub struct Emitted {
 
 struct Ctx<'a> {
     model: &'a Model,
-    ir: &'a Ir,
+    ir: &'a mut Ir,
     syn: &'a Synthesis,
     sources: HashMap<Sym, Source>,
     named: HashMap<Id, String>,
@@ -112,7 +112,7 @@ struct Ctx<'a> {
     params_ty: Ident,
 }
 
-pub fn emit(model: &Model, ir: &Ir, syn: &Synthesis) -> Emitted {
+pub fn emit(model: &Model, ir: &mut Ir, syn: &Synthesis) -> Emitted {
     let mut sources = HashMap::new();
     for (i, &s) in ir.syms.states.iter().enumerate() {
         sources.insert(s, Source::State(i));
@@ -173,7 +173,7 @@ pub fn emit(model: &Model, ir: &Ir, syn: &Synthesis) -> Emitted {
     let mut user_names: Vec<String> = model.roles.keys().cloned().collect();
     user_names.push(model.name.to_string());
     let params_ty = format_ident!("{}Params", model.name);
-    let ctx = Ctx {
+    let mut ctx = Ctx {
         model,
         ir,
         syn,
@@ -191,7 +191,7 @@ impl Ctx<'_> {
     }
 
     fn specs(&self) -> Vec<FnSpec> {
-        let ir = self.ir;
+        let ir = &*self.ir;
         let syn = self.syn;
         let (kappa, r) = (ir.kappa, ir.r);
         let states: Vec<String> = self
@@ -370,7 +370,20 @@ impl Ctx<'_> {
     }
 
     /// A function: signature, the preamble that binds the symbols it uses, the body.
-    fn function(&self, spec: &FnSpec) -> (TokenStream, usize) {
+    fn function(&mut self, spec: &FnSpec) -> (TokenStream, usize) {
+        let (roots, renamed) = crate::share::share(&mut self.ir.arena, &spec.roots);
+        let named: HashMap<Id, String> = self
+            .named
+            .iter()
+            .map(|(id, name)| (renamed.get(id).copied().unwrap_or(*id), name.clone()))
+            .collect();
+        let spec = &FnSpec {
+            name: spec.name.clone(),
+            docs: spec.docs.clone(),
+            receiver: spec.receiver,
+            ret: spec.ret,
+            roots,
+        };
         let arena = &self.ir.arena;
         let n = self.n();
         let mut names = Names::new(self.user_names.iter().cloned());
@@ -531,7 +544,7 @@ impl Ctx<'_> {
                 (s, r)
             })
             .collect();
-        let body = Printer::new(arena, &locals, &rank, &self.named, names).body(&spec.roots);
+        let body = Printer::new(arena, &locals, &rank, &named, names).body(&spec.roots);
         let stmts = &body.stmts;
         let roots = &body.roots;
         let (ret_ty, value) = match spec.ret {
@@ -598,9 +611,16 @@ impl Ctx<'_> {
         (ts, body.ops)
     }
 
-    fn items(&self) -> Emitted {
+    fn items(&mut self) -> Emitted {
+        let mut fns = Vec::new();
+        let mut ops = Vec::new();
+        for spec in self.specs() {
+            let (ts, count) = self.function(&spec);
+            fns.push(ts);
+            ops.push((spec.name.to_string(), count));
+        }
         let model = self.model;
-        let ir = self.ir;
+        let ir = &*self.ir;
         let syn = self.syn;
         let name = &model.name;
         let vis = &model.vis;
@@ -610,13 +630,6 @@ impl Ctx<'_> {
         let (kappa, r, n) = (lit(kappa_n), lit(r_n), lit(kappa_n + r_n));
         let n_inter = lit(ir.syms.interconnections.len());
 
-        let mut fns = Vec::new();
-        let mut ops = Vec::new();
-        for spec in self.specs() {
-            let (ts, count) = self.function(&spec);
-            fns.push(ts);
-            ops.push((spec.name.to_string(), count));
-        }
         let total_ops: usize = ops.iter().map(|(_, c)| c).sum();
 
         // Structs.

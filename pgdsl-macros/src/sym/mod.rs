@@ -157,6 +157,12 @@ impl Arena {
         id
     }
 
+    /// Interns `node` as it is, without canonicalising: only for the sharing
+    /// stage, which builds nested sums on purpose after all algebra is done.
+    pub fn raw(&mut self, node: Node) -> Id {
+        self.intern(node)
+    }
+
     pub fn node(&self, id: Id) -> &Node {
         &self.nodes[id.index()]
     }

@@ -1,0 +1,360 @@
+//! Stage 5: sharing inside n-ary sums and products.
+//!
+//! Canonical sums are flat: `a + b + c` and `a + b + d` are two nodes with no
+//! common child, so use-count CSE cannot share `a + b`. This stage finds
+//! such pairs greedily (the classic pairwise extraction for n-ary operators):
+//! repeatedly take the pair of operands that occurs in the most sums (or
+//! products), make it a node of its own, and substitute it everywhere.
+//! Pairs in sums are matched up to a scale, so `a + b` is also found inside
+//! `−2a − 2b + c`. Each extraction saves one operation per occurrence after
+//! the first, the loop ends when no pair occurs twice, and ties break by id:
+//! bounded and deterministic (no saturation).
+//!
+//! It runs after all algebra: the nodes it builds are deliberately not
+//! canonical (nested sums), so nothing differentiates or simplifies them.
+
+use std::cmp::Reverse;
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
+
+use crate::sym::{Arena, Id, Node, Rational};
+
+/// Operand of a list: an arena node or an extracted pair.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug)]
+enum Item {
+    Node(Id),
+    Pair(usize),
+}
+
+/// A pair key: two operands and, for sums, the ratio of their coefficients.
+type Key = (Item, Item, Rational);
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Op {
+    Sum,
+    Product,
+}
+
+struct Pair {
+    op: Op,
+    a: Item,
+    b: Item,
+    /// For sums: `a + ratio·b`.
+    ratio: Rational,
+}
+
+/// One n-ary node's operand list: `(coefficient, operand)` for sums,
+/// `(1, factor)` for products; `constant` is the numeric term or factor.
+struct List {
+    op: Op,
+    constant: Option<Id>,
+    items: Vec<(Rational, Item)>,
+}
+
+/// Operand lists longer than this take part only through their first
+/// operands: pair counting is quadratic in a list's length.
+const MAX_LIST: usize = 96;
+
+/// The roots rewritten with shared pairs, and the map from old to new nodes
+/// (so that names given to old nodes carry over).
+pub fn share(arena: &mut Arena, roots: &[Id]) -> (Vec<Id>, HashMap<Id, Id>) {
+    // Reachable sums and products, children first.
+    let mut seen = HashSet::new();
+    let mut stack = roots.to_vec();
+    let mut nary = BTreeSet::new();
+    while let Some(id) = stack.pop() {
+        if !seen.insert(id) {
+            continue;
+        }
+        let node = arena.node(id);
+        if matches!(node, Node::Add(_) | Node::Mul(_)) {
+            nary.insert(id);
+        }
+        stack.extend(node.children());
+    }
+    let mut lists: BTreeMap<Id, List> = BTreeMap::new();
+    for &id in &nary {
+        lists.insert(id, list_of(arena, id));
+    }
+    let cheap: HashSet<Id> = seen
+        .iter()
+        .copied()
+        .filter(|&id| match arena.node(id) {
+            Node::Sym(_) | Node::Pi => true,
+            Node::Pow(b, _) => matches!(arena.node(*b), Node::Sym(_) | Node::Pi),
+            _ => false,
+        })
+        .collect();
+
+    // Pair occurrences: key → lists containing it.
+    let mut occurs: HashMap<Key, BTreeSet<Id>> = HashMap::new();
+    for (&lid, list) in &lists {
+        for key in pairs_of(list, &cheap) {
+            occurs.entry(key).or_default().insert(lid);
+        }
+    }
+    let mut queue: BTreeSet<(Reverse<usize>, Key)> = occurs
+        .iter()
+        .filter(|(_, ls)| ls.len() >= 2)
+        .map(|(k, ls)| (Reverse(ls.len()), *k))
+        .collect();
+    let mut pairs: Vec<Pair> = Vec::new();
+
+    while let Some((Reverse(count), key)) = queue.pop_first() {
+        let current = occurs.get(&key).map_or(0, BTreeSet::len);
+        if current != count {
+            // Stale entry: requeue with the true count.
+            if current >= 2 {
+                queue.insert((Reverse(current), key));
+            }
+            continue;
+        }
+        let (a, b, ratio) = key;
+        let op = lists[occurs[&key].first().expect("count ≥ 2")].op;
+        let p = Item::Pair(pairs.len());
+        pairs.push(Pair { op, a, b, ratio });
+        let affected: Vec<Id> = occurs[&key].iter().copied().collect();
+        for lid in affected {
+            let list = lists.get_mut(&lid).expect("listed");
+            let before = pairs_of(list, &cheap);
+            let ca = list.items.iter().find(|(_, it)| *it == a).map(|(c, _)| *c);
+            let (Some(ca), true) = (ca, list.items.iter().any(|(_, it)| *it == b)) else {
+                continue;
+            };
+            list.items.retain(|(_, it)| *it != a && *it != b);
+            list.items.push((ca, p));
+            let after = pairs_of(list, &cheap);
+            for k in before.difference(&after) {
+                if let Some(set) = occurs.get_mut(k) {
+                    set.remove(&lid);
+                    let n = set.len();
+                    if n >= 2 {
+                        queue.insert((Reverse(n), *k));
+                    }
+                }
+            }
+            for k in after.difference(&before) {
+                let set = occurs.entry(*k).or_default();
+                set.insert(lid);
+                let n = set.len();
+                if n >= 2 {
+                    queue.insert((Reverse(n), *k));
+                }
+            }
+        }
+        occurs.remove(&key);
+    }
+
+    // Rebuild, bottom-up, with the extracted pairs as nodes of their own.
+    let mut memo: HashMap<Id, Id> = HashMap::new();
+    let mut pair_ids: Vec<Option<Id>> = vec![None; pairs.len()];
+    let new_roots = roots
+        .iter()
+        .map(|&r| rebuild(arena, r, &lists, &pairs, &mut memo, &mut pair_ids))
+        .collect();
+    (new_roots, memo)
+}
+
+/// A sum's terms as `(coefficient, rest)`; a product's factors.
+fn list_of(arena: &mut Arena, id: Id) -> List {
+    match arena.node(id).clone() {
+        Node::Add(ts) => {
+            let mut constant = None;
+            let mut items = Vec::new();
+            for t in ts.iter() {
+                match arena.split_coefficient(*t) {
+                    (_, None) => constant = Some(*t),
+                    (c, Some(rest)) => items.push((c, Item::Node(rest))),
+                }
+            }
+            List {
+                op: Op::Sum,
+                constant,
+                items,
+            }
+        }
+        Node::Mul(fs) => {
+            let mut constant = None;
+            let mut items = Vec::new();
+            for f in fs.iter() {
+                match arena.node(*f) {
+                    Node::Num(_) => constant = Some(*f),
+                    _ => items.push((Rational::ONE, Item::Node(*f))),
+                }
+            }
+            List {
+                op: Op::Product,
+                constant,
+                items,
+            }
+        }
+        _ => unreachable!("only sums and products are listed"),
+    }
+}
+
+fn pairs_of(list: &List, cheap: &HashSet<Id>) -> BTreeSet<Key> {
+    let items = &list.items[..list.items.len().min(MAX_LIST)];
+    let is_cheap = |it: Item| matches!(it, Item::Node(id) if cheap.contains(&id));
+    let mut out = BTreeSet::new();
+    for i in 0..items.len() {
+        for j in i + 1..items.len() {
+            // `omega0 / h` reads better than a temporary for it, and saves one multiplication.
+            if list.op == Op::Product && is_cheap(items[i].1) && is_cheap(items[j].1) {
+                continue;
+            }
+            let (x, y) = if items[i].1 <= items[j].1 {
+                (items[i], items[j])
+            } else {
+                (items[j], items[i])
+            };
+            let ratio = match list.op {
+                Op::Sum => y.0.div(x.0).unwrap_or(Rational::ONE),
+                Op::Product => Rational::ONE,
+            };
+            out.insert((x.1, y.1, ratio));
+        }
+    }
+    out
+}
+
+fn rebuild(
+    arena: &mut Arena,
+    id: Id,
+    lists: &BTreeMap<Id, List>,
+    pairs: &[Pair],
+    memo: &mut HashMap<Id, Id>,
+    pair_ids: &mut Vec<Option<Id>>,
+) -> Id {
+    if let Some(&n) = memo.get(&id) {
+        return n;
+    }
+    let new = if let Some(list) = lists.get(&id) {
+        let mut children: Vec<Id> = list.constant.into_iter().collect();
+        for &(c, item) in &list.items {
+            let x = item_id(arena, item, lists, pairs, memo, pair_ids);
+            children.push(match list.op {
+                Op::Sum => scaled(arena, c, x),
+                Op::Product => x,
+            });
+        }
+        nary(arena, list.op, children)
+    } else {
+        match arena.node(id).clone() {
+            Node::Num(_) | Node::Pi | Node::Sym(_) => id,
+            // The rest of a scaled term (`a·b` of `c·a·b`), created by the
+            // listing itself: rebuilt child by child.
+            Node::Add(xs) => {
+                let xs: Vec<Id> = xs
+                    .iter()
+                    .map(|&x| rebuild(arena, x, lists, pairs, memo, pair_ids))
+                    .collect();
+                arena.raw(Node::Add(xs.into_boxed_slice()))
+            }
+            Node::Mul(xs) => {
+                let xs: Vec<Id> = xs
+                    .iter()
+                    .map(|&x| rebuild(arena, x, lists, pairs, memo, pair_ids))
+                    .collect();
+                arena.raw(Node::Mul(xs.into_boxed_slice()))
+            }
+            Node::Pow(b, e) => {
+                let b = rebuild(arena, b, lists, pairs, memo, pair_ids);
+                arena.raw(Node::Pow(b, e))
+            }
+            Node::Func(f, a) => {
+                let a = rebuild(arena, a, lists, pairs, memo, pair_ids);
+                arena.raw(Node::Func(f, a))
+            }
+            Node::Call(c, a) => {
+                let a = rebuild(arena, a, lists, pairs, memo, pair_ids);
+                arena.raw(Node::Call(c, a))
+            }
+            Node::Poly(x, cs) => {
+                let x = rebuild(arena, x, lists, pairs, memo, pair_ids);
+                arena.raw(Node::Poly(x, cs))
+            }
+            Node::Select {
+                cmp,
+                lhs,
+                rhs,
+                then,
+                otherwise,
+            } => {
+                let lhs = rebuild(arena, lhs, lists, pairs, memo, pair_ids);
+                let rhs = rebuild(arena, rhs, lists, pairs, memo, pair_ids);
+                let then = rebuild(arena, then, lists, pairs, memo, pair_ids);
+                let otherwise = rebuild(arena, otherwise, lists, pairs, memo, pair_ids);
+                arena.raw(Node::Select {
+                    cmp,
+                    lhs,
+                    rhs,
+                    then,
+                    otherwise,
+                })
+            }
+        }
+    };
+    memo.insert(id, new);
+    new
+}
+
+fn item_id(
+    arena: &mut Arena,
+    item: Item,
+    lists: &BTreeMap<Id, List>,
+    pairs: &[Pair],
+    memo: &mut HashMap<Id, Id>,
+    pair_ids: &mut Vec<Option<Id>>,
+) -> Id {
+    match item {
+        Item::Node(id) => rebuild(arena, id, lists, pairs, memo, pair_ids),
+        Item::Pair(k) => {
+            if let Some(id) = pair_ids[k] {
+                return id;
+            }
+            let p = &pairs[k];
+            let (op, a, b, ratio) = (p.op, p.a, p.b, p.ratio);
+            let x = item_id(arena, a, lists, pairs, memo, pair_ids);
+            let y = item_id(arena, b, lists, pairs, memo, pair_ids);
+            let id = match op {
+                Op::Sum => {
+                    let y = scaled(arena, ratio, y);
+                    nary(arena, op, vec![x, y])
+                }
+                Op::Product => nary(arena, op, vec![x, y]),
+            };
+            pair_ids[k] = Some(id);
+            id
+        }
+    }
+}
+
+/// `c·x` as a raw product (`x` itself when `c = 1`).
+fn scaled(arena: &mut Arena, c: Rational, x: Id) -> Id {
+    if c.is_one() {
+        return x;
+    }
+    let k = arena.num(c);
+    match arena.node(x).clone() {
+        // Keep products flat: `c·(a·b)` is the product `c·a·b`.
+        Node::Mul(fs) if !matches!(arena.node(fs[0]), Node::Num(_)) => {
+            let mut v = vec![k];
+            v.extend(fs.iter());
+            arena.raw(Node::Mul(v.into_boxed_slice()))
+        }
+        _ => arena.raw(Node::Mul(vec![k, x].into_boxed_slice())),
+    }
+}
+
+fn nary(arena: &mut Arena, op: Op, children: Vec<Id>) -> Id {
+    match children.len() {
+        0 => match op {
+            Op::Sum => arena.zero(),
+            Op::Product => arena.one(),
+        },
+        1 => children[0],
+        _ => arena.raw(match op {
+            Op::Sum => Node::Add(children.into_boxed_slice()),
+            Op::Product => Node::Mul(children.into_boxed_slice()),
+        }),
+    }
+}

@@ -1,0 +1,202 @@
+//! A validated case: the network, machines, operating set-points, disturbance and fault
+//! sequence of one of the paper's studies, and how to turn it into a plant and scenario
+//! for either reading of the faulted line.
+
+use std::path::{Path, PathBuf};
+
+use super::error::CaseError;
+use super::file::CaseFile;
+use super::load::Loader;
+use crate::plant::{
+    Disturbance, LineData, LineId, MachineData, Network, NetworkBuilder, Plant, Scenario, Setpoint,
+};
+
+/// Which control loop a case studies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControlLoop {
+    Excitation,
+    SteamValve,
+}
+
+/// The two readings of "one of the transmission lines between gen 1 and gen 2"
+/// (`ambiguities.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LineReading {
+    /// The faulted line is one circuit of reactance `x`; the breakers remove it entirely.
+    Single,
+    /// The faulted line is two parallel circuits of `2x` each (same equivalent `x`); only
+    /// the faulted circuit opens.
+    Double,
+}
+
+impl LineReading {
+    pub fn name(self) -> &'static str {
+        match self {
+            LineReading::Single => "single",
+            LineReading::Double => "double",
+        }
+    }
+}
+
+/// Where the fault sits.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FaultPlace {
+    /// At `lambda` along the named line from its `from` bus; the breakers open the
+    /// (faulted circuit of the) line.
+    Line { line: String, lambda: f64 },
+    /// At a bus (no breaker sequence clears it: `t_open` clears the fault itself).
+    Bus { bus: String },
+}
+
+/// The temporary fault sequence of Section 2.3.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultSequence {
+    pub place: FaultPlace,
+    pub t_on: f64,
+    pub t_open: f64,
+    pub t_reclose: Option<f64>,
+}
+
+/// A validated case file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    pub name: String,
+    pub title: String,
+    pub source: PathBuf,
+    pub control_loop: ControlLoop,
+    pub omega0: f64,
+    pub horizon: f64,
+    pub saturation: bool,
+    /// The network with the faulted line as one circuit (the "single" reading).
+    pub network: Network,
+    pub machines: Vec<MachineData>,
+    pub setpoints: Vec<Setpoint>,
+    /// The paper's printed `δ0` per machine (degrees), for comparison only.
+    pub printed_delta0_deg: Vec<Option<f64>>,
+    pub disturbance: Disturbance,
+    pub fault: Option<FaultSequence>,
+    /// Readings the file asks to study (default: single).
+    pub readings: Vec<LineReading>,
+}
+
+/// A plant and scenario ready to initialize and simulate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Study {
+    pub plant: Plant,
+    pub scenario: Scenario,
+    pub setpoints: Vec<Setpoint>,
+    pub reading: LineReading,
+    /// The circuit the breakers open, if the fault is on a line.
+    pub faulted_circuit: Option<LineId>,
+}
+
+impl Case {
+    /// Reads and validates a case file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, CaseError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| CaseError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Validates case-file text; `source` names it in errors.
+    pub fn parse(text: &str, source: &Path) -> Result<Self, CaseError> {
+        let file: CaseFile = toml::from_str(text).map_err(|e| CaseError::Parse {
+            file: source.to_path_buf(),
+            source: Box::new(e),
+        })?;
+        Loader { file: source }.case(file)
+    }
+
+    /// Plant and scenario for one reading of the faulted line.
+    pub fn study(&self, reading: LineReading) -> Result<Study, CaseError> {
+        let invalid = |key: &str, problem: String| CaseError::Invalid {
+            file: self.source.clone(),
+            key: key.into(),
+            problem,
+        };
+        let faulted_line = match &self.fault {
+            Some(FaultSequence {
+                place: FaultPlace::Line { line, .. },
+                ..
+            }) => self.network.line_id(line),
+            _ => None,
+        };
+        let mut nb = NetworkBuilder::new();
+        for bus in self.network.buses() {
+            let id = match bus.kind {
+                crate::plant::BusKind::Transfer => nb.add_bus(&bus.name),
+                crate::plant::BusKind::Infinite { v, angle } => nb.add_infinite_bus(&bus.name, v, angle),
+            }
+            .map_err(|e| invalid("buses", e.to_string()))?;
+            nb.set_shunt(id, bus.shunt_g, bus.shunt_b)
+                .map_err(|e| invalid("buses", e.to_string()))?;
+        }
+        let mut faulted_circuit = None;
+        for (k, line) in self.network.lines().iter().enumerate() {
+            let is_faulted = faulted_line == Some(LineId(k));
+            if is_faulted && reading == LineReading::Double {
+                // Two circuits of 2z in parallel: same equivalent impedance, same total
+                // charging; the fault sits on circuit a.
+                for suffix in ["a", "b"] {
+                    let circuit = LineData {
+                        name: format!("{}/{suffix}", line.name),
+                        from: line.from,
+                        to: line.to,
+                        r: 2.0 * line.r,
+                        x: 2.0 * line.x,
+                        b_charging: 0.5 * line.b_charging,
+                    };
+                    let id = nb
+                        .add_line(circuit)
+                        .map_err(|e| invalid("lines", e.to_string()))?;
+                    if suffix == "a" {
+                        faulted_circuit = Some(id);
+                    }
+                }
+            } else {
+                let id = nb
+                    .add_line(line.clone())
+                    .map_err(|e| invalid("lines", e.to_string()))?;
+                if is_faulted {
+                    faulted_circuit = Some(id);
+                }
+            }
+        }
+        let network = nb.build().map_err(|e| invalid("buses", e.to_string()))?;
+        let plant = Plant::new(network, self.machines.clone(), self.omega0)
+            .map_err(|e| invalid("machines", e.to_string()))?
+            .with_saturation(self.saturation);
+        let mut scenario = Scenario::new(self.horizon).with_disturbance(self.disturbance.clone());
+        if let Some(f) = &self.fault {
+            match (&f.place, faulted_circuit) {
+                (FaultPlace::Line { lambda, .. }, Some(circuit)) => {
+                    scenario.temporary_line_fault(circuit, *lambda, f.t_on, f.t_open, f.t_reclose);
+                }
+                (FaultPlace::Bus { bus }, _) => {
+                    let id = plant
+                        .network()
+                        .bus_id(bus)
+                        .ok_or_else(|| invalid("fault.bus", format!("bus `{bus}` does not exist")))?;
+                    let fid = scenario.add_fault(crate::plant::Fault::at_bus(id));
+                    scenario.at(f.t_on, crate::plant::EventAction::FaultOn(fid));
+                    scenario.at(f.t_open, crate::plant::EventAction::FaultOff(fid));
+                }
+                (FaultPlace::Line { line, .. }, None) => {
+                    return Err(invalid("fault.line", format!("line `{line}` does not exist")));
+                }
+            }
+        }
+        Ok(Study {
+            plant,
+            scenario,
+            setpoints: self.setpoints.clone(),
+            reading,
+            faulted_circuit,
+        })
+    }
+}

@@ -1,0 +1,133 @@
+//! The TOML schema of a case file, as deserialized (unknown keys are rejected everywhere).
+
+use serde::Deserialize;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CaseFile {
+    pub name: String,
+    #[serde(default)]
+    pub title: String,
+    pub control_loop: String,
+    pub omega0: f64,
+    pub horizon: f64,
+    #[serde(default = "yes")]
+    pub saturation: bool,
+    #[serde(default)]
+    pub buses: Vec<BusFile>,
+    #[serde(default)]
+    pub lines: Vec<LineFile>,
+    #[serde(default)]
+    pub limits: LimitsFile,
+    #[serde(default)]
+    pub machines: Vec<MachineFile>,
+    pub disturbance: Option<DisturbanceFile>,
+    pub fault: Option<FaultFile>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct BusFile {
+    pub name: String,
+    pub infinite: Option<InfiniteFile>,
+    #[serde(default)]
+    pub shunt_g: f64,
+    #[serde(default)]
+    pub shunt_b: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct InfiniteFile {
+    pub v: f64,
+    #[serde(default)]
+    pub angle_deg: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct LineFile {
+    pub name: String,
+    pub from: String,
+    pub to: String,
+    pub x: f64,
+    #[serde(default)]
+    pub r: f64,
+    #[serde(default)]
+    pub b_charging: f64,
+}
+
+/// Limits: `[min, max]` pairs; `x_e_rate = [closing, opening]` in p.u./s (closing ≤ 0).
+#[derive(Debug, Default, Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct LimitsFile {
+    pub e_f: Option<[f64; 2]>,
+    pub x_e: Option<[f64; 2]>,
+    pub x_e_rate: Option<[f64; 2]>,
+    pub p_c: Option<[f64; 2]>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct MachineFile {
+    pub name: String,
+    pub bus: String,
+    pub x_d: f64,
+    pub x_d_prime: f64,
+    pub x_t: f64,
+    pub x_ad: Option<f64>,
+    pub t_d0: f64,
+    pub h: f64,
+    pub d: f64,
+    pub t_m: f64,
+    pub t_e: f64,
+    pub r: f64,
+    pub k_m: f64,
+    pub k_e: f64,
+    pub k_c: f64,
+    pub saturation: Option<SaturationFile>,
+    pub limits: Option<LimitsFile>,
+    pub p_m: f64,
+    pub v_t: f64,
+    pub delta0_printed_deg: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SaturationFile {
+    pub a: f64,
+    pub b: f64,
+    pub n: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub(crate) enum OneOrMany {
+    One(f64),
+    Many(Vec<f64>),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct DisturbanceFile {
+    pub d: OneOrMany,
+    pub t_on: f64,
+    pub t_off: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct FaultFile {
+    pub line: Option<String>,
+    pub lambda: Option<f64>,
+    pub bus: Option<String>,
+    pub t_on: f64,
+    pub t_open: f64,
+    pub t_reclose: Option<f64>,
+    #[serde(default)]
+    pub readings: Vec<String>,
+}

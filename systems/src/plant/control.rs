@@ -1,0 +1,120 @@
+//! The control interface: small object-safe traits for the field and valve inputs, and how
+//! each machine's inputs are produced (held constant, continuous, or sampled-data).
+
+use super::measurement::LocalMeasurement;
+
+/// A decentralized excitation law: the field-voltage command `E_f = k_c u_f` (p.u.) from the
+/// machine's own measurements, before the field limits (the plant clips, (7)).
+pub trait FieldController: Send + Sync {
+    fn field_voltage(&self, m: &LocalMeasurement) -> f64;
+}
+
+/// A decentralized steam-valve law: the valve command `P_c` (p.u.) of (5) from the
+/// machine's own measurements, before the command limits.
+pub trait ValveController: Send + Sync {
+    fn valve_command(&self, m: &LocalMeasurement) -> f64;
+}
+
+/// A constant field voltage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstantField(pub f64);
+
+impl FieldController for ConstantField {
+    fn field_voltage(&self, _m: &LocalMeasurement) -> f64 {
+        self.0
+    }
+}
+
+/// A constant valve command: the turbine-governor (4)–(5) with its droop `K_e/R` acting
+/// and the load reference held.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstantCommand(pub f64);
+
+impl ValveController for ConstantCommand {
+    fn valve_command(&self, _m: &LocalMeasurement) -> f64 {
+        self.0
+    }
+}
+
+/// How a controller is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Evaluation {
+    /// At every right-hand-side evaluation (an analog controller).
+    Continuous,
+    /// Zero-order hold: evaluated at `t_start + k·period` and held in between. Every
+    /// sample instant is a segment boundary of the integration.
+    Sampled { period: f64 },
+}
+
+/// Field input of one machine.
+pub enum FieldInput {
+    /// `E_f` held at its prefault value `E_f0` (open loop).
+    Constant,
+    /// A controller.
+    Law {
+        controller: Box<dyn FieldController>,
+        evaluation: Evaluation,
+    },
+}
+
+/// Turbine input of one machine.
+pub enum TurbineInput {
+    /// Constant mechanical power: `P_m` and `X_e` frozen (open loop; the excitation studies).
+    ConstantPm,
+    /// Turbine and valve dynamics (4)–(5) driven by a valve controller.
+    Governor {
+        controller: Box<dyn ValveController>,
+        evaluation: Evaluation,
+    },
+}
+
+/// The inputs of one machine.
+pub struct MachineControl {
+    pub field: FieldInput,
+    pub turbine: TurbineInput,
+}
+
+impl MachineControl {
+    /// Constant `E_f`, constant `P_m`: the paper's open loop.
+    pub fn open_loop() -> Self {
+        Self {
+            field: FieldInput::Constant,
+            turbine: TurbineInput::ConstantPm,
+        }
+    }
+
+    /// An excitation controller with constant `P_m`.
+    pub fn excitation(controller: Box<dyn FieldController>, evaluation: Evaluation) -> Self {
+        Self {
+            field: FieldInput::Law {
+                controller,
+                evaluation,
+            },
+            turbine: TurbineInput::ConstantPm,
+        }
+    }
+
+    /// A steam-valve controller with constant `E_f`.
+    pub fn steam_valve(controller: Box<dyn ValveController>, evaluation: Evaluation) -> Self {
+        Self {
+            field: FieldInput::Constant,
+            turbine: TurbineInput::Governor {
+                controller,
+                evaluation,
+            },
+        }
+    }
+
+    /// The evaluation modes in use (field, turbine), `None` where the input is constant.
+    pub fn evaluations(&self) -> (Option<Evaluation>, Option<Evaluation>) {
+        let f = match &self.field {
+            FieldInput::Constant => None,
+            FieldInput::Law { evaluation, .. } => Some(*evaluation),
+        };
+        let t = match &self.turbine {
+            TurbineInput::ConstantPm => None,
+            TurbineInput::Governor { evaluation, .. } => Some(*evaluation),
+        };
+        (f, t)
+    }
+}

@@ -1,0 +1,167 @@
+//! The assembled plant: network + machines + `ω0`, and the model right-hand side
+//! (1)–(13) for any number of machines and infinite buses.
+
+use super::dynamics::{MachineDrive, ValveMotion, machine_derivative};
+use super::electrical::{Electrical, machine_electrical};
+use super::error::{NetworkError, PlantError};
+use super::machine::MachineData;
+use super::measurement::LocalMeasurement;
+use super::network::{Fault, MachineAttachment, Network, ReducedNetwork, Topology, reduce};
+use super::state::{MachineState, STATES_PER_MACHINE};
+
+/// A validated multimachine plant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plant {
+    network: Network,
+    machines: Vec<MachineData>,
+    omega0: f64,
+    saturation: bool,
+    attachments: Vec<MachineAttachment>,
+    x_d_prime: Vec<f64>,
+}
+
+impl Plant {
+    /// Checks the machines and their terminal buses. Saturation is on where the machine
+    /// data carries it (switch it with [`Plant::with_saturation`]).
+    pub fn new(network: Network, machines: Vec<MachineData>, omega0: f64) -> Result<Self, PlantError> {
+        if machines.is_empty() {
+            return Err(PlantError::NoMachines);
+        }
+        if !(omega0.is_finite() && omega0 > 0.0) {
+            return Err(PlantError::InvalidOmega0(omega0));
+        }
+        for m in &machines {
+            m.validate()?;
+            if network.bus(m.bus).is_none() {
+                return Err(PlantError::UnknownMachineBus {
+                    machine: m.name.clone(),
+                    bus: m.bus.0,
+                });
+            }
+        }
+        let attachments = machines
+            .iter()
+            .map(|m| MachineAttachment {
+                bus: m.bus,
+                x: m.x_internal(),
+            })
+            .collect();
+        let x_d_prime = machines.iter().map(|m| m.x_d_prime).collect();
+        Ok(Self {
+            network,
+            machines,
+            omega0,
+            saturation: true,
+            attachments,
+            x_d_prime,
+        })
+    }
+
+    /// A copy with every machine's data changed by `edit` and checked again (e.g. other
+    /// valve or field limits for a study).
+    pub fn with_machine_data(&self, edit: impl FnMut(&mut MachineData)) -> Result<Self, PlantError> {
+        let mut machines = self.machines.clone();
+        machines.iter_mut().for_each(edit);
+        Ok(Self::new(self.network.clone(), machines, self.omega0)?.with_saturation(self.saturation))
+    }
+
+    /// Switches the saturation term (96) on or off for every machine that has data for it.
+    /// Initialize after switching: the steady field voltage depends on it.
+    pub fn with_saturation(mut self, enabled: bool) -> Self {
+        self.saturation = enabled;
+        self
+    }
+
+    pub fn saturation_enabled(&self) -> bool {
+        self.saturation
+    }
+
+    pub fn network(&self) -> &Network {
+        &self.network
+    }
+
+    pub fn machines(&self) -> &[MachineData] {
+        &self.machines
+    }
+
+    pub fn n_machines(&self) -> usize {
+        self.machines.len()
+    }
+
+    /// Length of the state vector.
+    pub fn n_states(&self) -> usize {
+        self.machines.len() * STATES_PER_MACHINE
+    }
+
+    /// `ω0` (rad/s).
+    pub fn omega0(&self) -> f64 {
+        self.omega0
+    }
+
+    /// How each machine's internal node hangs on the network.
+    pub fn attachments(&self) -> &[MachineAttachment] {
+        &self.attachments
+    }
+
+    /// Kron-reduced network for a topology; `faults` is the scenario's fault table.
+    pub fn reduce(&self, topology: &Topology, faults: &[Fault]) -> Result<ReducedNetwork, NetworkError> {
+        reduce(&self.network, &self.attachments, topology, faults)
+    }
+
+    /// The intact (prefault) reduced network.
+    pub fn reduce_intact(&self) -> Result<ReducedNetwork, NetworkError> {
+        self.reduce(&Topology::intact(), &[])
+    }
+
+    /// (8)–(13) of every machine.
+    ///
+    /// # Panics
+    /// If `x` has fewer than [`Plant::n_states`] entries or `net` was reduced for another
+    /// plant (use [`closed_loop_derivative`](super::closed_loop_derivative) for a checked
+    /// evaluation).
+    pub fn electrical(&self, net: &ReducedNetwork, x: &[f64]) -> Vec<Electrical> {
+        machine_electrical(net, &self.x_d_prime, x)
+    }
+
+    /// Local measurement of machine `i`.
+    pub fn measurement(&self, t: f64, x: &[f64], el: &[Electrical], i: usize) -> LocalMeasurement {
+        LocalMeasurement::new(t, &MachineState::read(x, i), &el[i])
+    }
+
+    /// The full right-hand side for given applied inputs; writes `dx` and returns the
+    /// electrical quantities and valve-limit activity it used.
+    ///
+    /// # Panics
+    /// If `x`, `dx` or `drives` are shorter than the plant needs.
+    pub fn derivatives(
+        &self,
+        net: &ReducedNetwork,
+        x: &[f64],
+        drives: &[MachineDrive],
+        dx: &mut [f64],
+    ) -> (Vec<Electrical>, Vec<ValveMotion>) {
+        let el = self.electrical(net, x);
+        let motion = self.derivatives_with(&el, x, drives, dx);
+        (el, motion)
+    }
+
+    /// As [`Plant::derivatives`], with the electrical quantities already computed.
+    pub fn derivatives_with(
+        &self,
+        el: &[Electrical],
+        x: &[f64],
+        drives: &[MachineDrive],
+        dx: &mut [f64],
+    ) -> Vec<ValveMotion> {
+        self.machines
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                let s = MachineState::read(x, i);
+                let (d, motion) = machine_derivative(m, &s, &el[i], &drives[i], self.omega0, self.saturation);
+                dx[i * STATES_PER_MACHINE..(i + 1) * STATES_PER_MACHINE].copy_from_slice(&d);
+                motion
+            })
+            .collect()
+    }
+}

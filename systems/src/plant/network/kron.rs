@@ -1,0 +1,128 @@
+//! Kron reduction `Y_red = Y_kk − Y_ke Y_ee⁻¹ Y_ek` onto the generator internal nodes and the
+//! infinite buses; `B_ij = Im(Y_red)_ij` is the coefficient matrix of (8)–(11).
+
+use nalgebra::{Complex, DMatrix};
+
+use super::{AdmittanceMatrix, BusKind, Fault, MachineAttachment, Network, Topology, admittance_matrix};
+use crate::plant::error::NetworkError;
+
+type C64 = Complex<f64>;
+
+/// The network seen from the kept nodes: `n` machines then the infinite buses.
+/// `g + j b` is the reduced admittance matrix; the paper's model uses `b` only (lossless).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReducedNetwork {
+    /// Conductance part `G_ij` (zero for a lossless network).
+    pub g: DMatrix<f64>,
+    /// Susceptance part `B_ij` of (8)–(11).
+    pub b: DMatrix<f64>,
+    /// Number of machines (the first kept nodes).
+    pub n_machines: usize,
+    /// Fixed voltage `(V, θ)` of each infinite bus, in node order after the machines.
+    pub sources: Vec<(f64, f64)>,
+}
+
+impl ReducedNetwork {
+    /// Number of kept nodes (machines + infinite buses).
+    pub fn n_nodes(&self) -> usize {
+        self.b.nrows()
+    }
+
+    /// True when every `G_ij` vanishes (to round-off), i.e. the paper's lossless case.
+    pub fn is_lossless(&self) -> bool {
+        let scale = self.b.amax().max(1.0);
+        self.g.amax() <= 1e-12 * scale
+    }
+}
+
+/// Eliminates the nodes `eliminate` of `y`, keeping `keep` (in that order):
+/// `Y_kk − Y_ke Y_ee⁻¹ Y_ek`. Errors if `Y_ee` is singular.
+pub fn kron_reduce(
+    y: &DMatrix<C64>,
+    keep: &[usize],
+    eliminate: &[usize],
+) -> Result<DMatrix<C64>, NetworkError> {
+    let pick = |rows: &[usize], cols: &[usize]| {
+        DMatrix::from_fn(rows.len(), cols.len(), |r, c| y[(rows[r], cols[c])])
+    };
+    let y_kk = pick(keep, keep);
+    if eliminate.is_empty() {
+        return Ok(y_kk);
+    }
+    let y_ke = pick(keep, eliminate);
+    let y_ek = pick(eliminate, keep);
+    let y_ee = pick(eliminate, eliminate);
+    let lu = y_ee.lu();
+    let x = lu.solve(&y_ek).ok_or(NetworkError::SingularReduction {
+        eliminated: eliminate.len(),
+    })?;
+    if x.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
+        return Err(NetworkError::SingularReduction {
+            eliminated: eliminate.len(),
+        });
+    }
+    Ok(y_kk - y_ke * x)
+}
+
+/// Which non-kept, non-grounded nodes to eliminate. A group of buses connected to nothing
+/// kept, grounded or shunted (an island cut off by open lines) carries no current and has
+/// an undetermined voltage; it would make `Y_ee` singular, so it is dropped instead.
+fn nodes_to_eliminate(a: &AdmittanceMatrix) -> Vec<usize> {
+    let n = a.y.nrows();
+    let tiny = 1e-12 * a.y.iter().map(|v| v.norm()).fold(0.0, f64::max).max(1.0);
+    let free: Vec<usize> = (a.n_kept..n).filter(|&k| !a.grounded[k]).collect();
+    let mut anchored = vec![false; n];
+    for &k in &free {
+        let row_sum: C64 = (0..n).map(|c| a.y[(k, c)]).sum();
+        let touches_fixed =
+            (0..n).any(|c| c != k && (c < a.n_kept || a.grounded[c]) && a.y[(k, c)].norm() > tiny);
+        anchored[k] = row_sum.norm() > tiny || touches_fixed;
+    }
+    // Spread anchoring through the free nodes (connected components).
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for &k in &free {
+            if anchored[k] {
+                continue;
+            }
+            if free
+                .iter()
+                .any(|&c| c != k && anchored[c] && a.y[(k, c)].norm() > tiny)
+            {
+                anchored[k] = true;
+                changed = true;
+            }
+        }
+    }
+    free.into_iter().filter(|&k| anchored[k]).collect()
+}
+
+/// Builds `Y` for `topology` and reduces it onto the machines' internal nodes and the
+/// infinite buses.
+pub fn reduce(
+    network: &Network,
+    machines: &[MachineAttachment],
+    topology: &Topology,
+    faults: &[Fault],
+) -> Result<ReducedNetwork, NetworkError> {
+    let a = admittance_matrix(network, machines, topology, faults)?;
+    let keep: Vec<usize> = (0..a.n_kept).collect();
+    let eliminate = nodes_to_eliminate(&a);
+    let y_red = kron_reduce(&a.y, &keep, &eliminate)?;
+    // Same order as the kept nodes: infinite buses in bus order.
+    let sources = network
+        .buses()
+        .iter()
+        .filter_map(|bus| match bus.kind {
+            BusKind::Infinite { v, angle } => Some((v, angle)),
+            BusKind::Transfer => None,
+        })
+        .collect();
+    Ok(ReducedNetwork {
+        g: y_red.map(|v| v.re),
+        b: y_red.map(|v| v.im),
+        n_machines: machines.len(),
+        sources,
+    })
+}

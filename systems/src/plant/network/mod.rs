@@ -1,0 +1,266 @@
+//! Transmission network: buses, lines, faults and the Kron reduction onto the generator
+//! internal nodes and the infinite buses (Section 2, Fig. 1 of the paper).
+//!
+//! The network is described once (buses and lines with their series impedance and line
+//! charging). A [`Topology`] says which lines are open and which faults are on; for every
+//! topology [`reduce`] builds the bus admittance matrix, eliminates every physical bus and
+//! returns the [`ReducedNetwork`] whose imaginary part is the `B_ij` of (8)–(11).
+//!
+//! The paper's network is lossless, so `R = 0` everywhere; the resistance and the conductance
+//! part `G_ij` of the reduced matrix are kept in the data model so losses can be added.
+
+mod admittance;
+mod fault;
+mod kron;
+mod topology;
+
+pub use admittance::{AdmittanceMatrix, MachineAttachment, NodeLabel, admittance_matrix};
+pub use fault::{Fault, FaultLocation};
+pub use kron::{ReducedNetwork, kron_reduce, reduce};
+pub use topology::{FaultId, Topology};
+
+use std::collections::BTreeMap;
+
+use crate::plant::error::NetworkError;
+
+/// Index of a bus in a [`Network`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct BusId(pub usize);
+
+/// Index of a line (one circuit) in a [`Network`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct LineId(pub usize);
+
+/// What a bus is electrically.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BusKind {
+    /// A physical bus whose voltage is free; it is eliminated by the Kron reduction.
+    Transfer,
+    /// An infinite bus: a voltage source of fixed magnitude `v` (p.u.) and angle `angle`
+    /// (rad). It is kept by the Kron reduction as a node with `E = v`, `δ = angle`, `ω = 0`.
+    Infinite { v: f64, angle: f64 },
+}
+
+/// One bus of the network.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bus {
+    pub name: String,
+    pub kind: BusKind,
+    /// Shunt admittance to ground `g + j b` (p.u.); zero in the paper's network.
+    pub shunt_g: f64,
+    pub shunt_b: f64,
+}
+
+/// One circuit between two buses: series impedance `r + j x` and total line charging `b`
+/// (split half at each end, the usual π model).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LineData {
+    pub name: String,
+    pub from: BusId,
+    pub to: BusId,
+    /// Series resistance (p.u.), `≥ 0`; zero in the paper.
+    pub r: f64,
+    /// Series reactance (p.u.), `> 0` (inductive).
+    pub x: f64,
+    /// Total shunt charging susceptance (p.u.), `≥ 0`; zero in the paper.
+    pub b_charging: f64,
+}
+
+impl LineData {
+    /// A lossless line without charging: the paper's lines.
+    pub fn reactance(name: impl Into<String>, from: BusId, to: BusId, x: f64) -> Self {
+        Self {
+            name: name.into(),
+            from,
+            to,
+            r: 0.0,
+            x,
+            b_charging: 0.0,
+        }
+    }
+
+    /// Adds a series resistance (keeps the lossless model switchable to a lossy one).
+    pub fn with_resistance(mut self, r: f64) -> Self {
+        self.r = r;
+        self
+    }
+
+    /// Adds a total line-charging susceptance.
+    pub fn with_charging(mut self, b: f64) -> Self {
+        self.b_charging = b;
+        self
+    }
+}
+
+/// A validated network: unique names, lines between distinct existing buses, physical
+/// impedances. Build it with [`NetworkBuilder`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Network {
+    buses: Vec<Bus>,
+    lines: Vec<LineData>,
+}
+
+impl Network {
+    /// All buses, indexed by [`BusId`].
+    pub fn buses(&self) -> &[Bus] {
+        &self.buses
+    }
+
+    /// All lines, indexed by [`LineId`].
+    pub fn lines(&self) -> &[LineData] {
+        &self.lines
+    }
+
+    pub fn bus(&self, id: BusId) -> Option<&Bus> {
+        self.buses.get(id.0)
+    }
+
+    pub fn line(&self, id: LineId) -> Option<&LineData> {
+        self.lines.get(id.0)
+    }
+
+    /// Looks a bus up by name.
+    pub fn bus_id(&self, name: &str) -> Option<BusId> {
+        self.buses.iter().position(|b| b.name == name).map(BusId)
+    }
+
+    /// Looks a line up by name.
+    pub fn line_id(&self, name: &str) -> Option<LineId> {
+        self.lines.iter().position(|l| l.name == name).map(LineId)
+    }
+
+    /// The infinite buses in bus order; this is also their order among the kept nodes of a
+    /// [`ReducedNetwork`] (after the machines).
+    pub fn infinite_buses(&self) -> Vec<BusId> {
+        self.buses
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| matches!(b.kind, BusKind::Infinite { .. }))
+            .map(|(k, _)| BusId(k))
+            .collect()
+    }
+}
+
+/// Checked construction of a [`Network`]; every method rejects bad data with a
+/// [`NetworkError`] that names the bus or line.
+#[derive(Debug, Default, Clone)]
+pub struct NetworkBuilder {
+    buses: Vec<Bus>,
+    lines: Vec<LineData>,
+    names: BTreeMap<String, BusId>,
+}
+
+impl NetworkBuilder {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a transfer (eliminated) bus.
+    pub fn add_bus(&mut self, name: impl Into<String>) -> Result<BusId, NetworkError> {
+        self.push_bus(name.into(), BusKind::Transfer)
+    }
+
+    /// Adds an infinite bus of voltage `v` (p.u., `> 0`) at angle `angle` (rad).
+    pub fn add_infinite_bus(
+        &mut self,
+        name: impl Into<String>,
+        v: f64,
+        angle: f64,
+    ) -> Result<BusId, NetworkError> {
+        let name = name.into();
+        if !(v.is_finite() && v > 0.0 && angle.is_finite()) {
+            return Err(NetworkError::InvalidBus {
+                bus: name,
+                problem: format!("infinite-bus voltage must be positive and finite, got {v} ∠ {angle} rad"),
+            });
+        }
+        self.push_bus(name, BusKind::Infinite { v, angle })
+    }
+
+    /// Sets the shunt admittance `g + j b` of an existing bus.
+    pub fn set_shunt(&mut self, bus: BusId, g: f64, b: f64) -> Result<(), NetworkError> {
+        let entry = self.buses.get_mut(bus.0).ok_or(NetworkError::UnknownBus {
+            what: format!("bus index {}", bus.0),
+        })?;
+        if !(g.is_finite() && b.is_finite() && g >= 0.0) {
+            return Err(NetworkError::InvalidBus {
+                bus: entry.name.clone(),
+                problem: format!("shunt must be finite with g ≥ 0, got g = {g}, b = {b}"),
+            });
+        }
+        entry.shunt_g = g;
+        entry.shunt_b = b;
+        Ok(())
+    }
+
+    /// Adds one circuit.
+    pub fn add_line(&mut self, line: LineData) -> Result<LineId, NetworkError> {
+        let bad = |problem: String| NetworkError::InvalidLine {
+            line: line.name.clone(),
+            problem,
+        };
+        if self.lines.iter().any(|l| l.name == line.name) {
+            return Err(bad("duplicate line name".into()));
+        }
+        for end in [line.from, line.to] {
+            if end.0 >= self.buses.len() {
+                return Err(bad(format!("bus index {} does not exist", end.0)));
+            }
+        }
+        if line.from == line.to {
+            return Err(bad(format!(
+                "both ends on bus `{}`",
+                self.buses[line.from.0].name
+            )));
+        }
+        if !(line.x.is_finite() && line.x > 0.0) {
+            return Err(bad(format!("reactance x must be positive, got {}", line.x)));
+        }
+        if !(line.r.is_finite() && line.r >= 0.0) {
+            return Err(bad(format!("resistance r must be ≥ 0, got {}", line.r)));
+        }
+        if !(line.b_charging.is_finite() && line.b_charging >= 0.0) {
+            return Err(bad(format!(
+                "line charging b must be ≥ 0, got {}",
+                line.b_charging
+            )));
+        }
+        self.lines.push(line);
+        Ok(LineId(self.lines.len() - 1))
+    }
+
+    /// Finishes the network.
+    pub fn build(self) -> Result<Network, NetworkError> {
+        if self.buses.is_empty() {
+            return Err(NetworkError::Empty);
+        }
+        Ok(Network {
+            buses: self.buses,
+            lines: self.lines,
+        })
+    }
+
+    fn push_bus(&mut self, name: String, kind: BusKind) -> Result<BusId, NetworkError> {
+        if name.is_empty() {
+            return Err(NetworkError::InvalidBus {
+                bus: name,
+                problem: "empty bus name".into(),
+            });
+        }
+        if self.names.contains_key(&name) {
+            return Err(NetworkError::InvalidBus {
+                bus: name,
+                problem: "duplicate bus name".into(),
+            });
+        }
+        let id = BusId(self.buses.len());
+        self.names.insert(name.clone(), id);
+        self.buses.push(Bus {
+            name,
+            kind,
+            shunt_g: 0.0,
+            shunt_b: 0.0,
+        });
+        Ok(id)
+    }
+}

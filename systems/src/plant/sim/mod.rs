@@ -1,0 +1,384 @@
+//! Simulation: integrate the plant segment by segment with `ode_solvers`, landing exactly on
+//! every switching instant (topology events, the disturbance switching, zero-order-hold
+//! samples) and restarting the solver there, so no stage straddles a discontinuity.
+
+mod integrate;
+mod options;
+mod pointwise;
+mod schedule;
+mod segment;
+
+pub use options::{SimOptions, Solver};
+pub use pointwise::closed_loop_derivative;
+pub use segment::LossOfSynchronism;
+
+use std::cell::Cell;
+use std::collections::BTreeMap;
+
+use integrate::integrate;
+use schedule::{SampleKind, boundaries};
+use segment::{Held, Segment, SyncMonitor};
+
+use super::control::{Evaluation, FieldInput, MachineControl, TurbineInput};
+use super::error::{Quantity, SimError};
+use super::init::OperatingPoint;
+use super::model::Plant;
+use super::network::{ReducedNetwork, Topology};
+use super::scenario::{EventAction, Scenario};
+use super::state::MachineState;
+use super::trace::Trace;
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome {
+    /// Reached the horizon in synchronism.
+    Completed,
+    /// Stopped early: an angle left the synchronism band.
+    LostSynchronism(LossOfSynchronism),
+}
+
+/// Solver work.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SimStats {
+    pub segments: usize,
+    pub accepted_steps: u64,
+    pub rejected_steps: u64,
+    pub evaluations: u64,
+}
+
+/// Result of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimResult {
+    pub outcome: Outcome,
+    /// Empty when [`SimOptions::record_trace`] is off.
+    pub trace: Trace,
+    /// Time of the last state: the horizon, or the step at which synchronism was lost.
+    pub t_final: f64,
+    pub final_state: Vec<f64>,
+    pub stats: SimStats,
+}
+
+impl SimResult {
+    pub fn is_stable(&self) -> bool {
+        matches!(self.outcome, Outcome::Completed)
+    }
+}
+
+/// Runs `scenario` from the operating point `op`.
+pub fn simulate(
+    plant: &Plant,
+    op: &OperatingPoint,
+    controls: &[MachineControl],
+    scenario: &Scenario,
+    options: &SimOptions,
+) -> Result<SimResult, SimError> {
+    simulate_from(plant, op, &op.state, controls, scenario, options)
+}
+
+/// Runs `scenario` from an arbitrary initial state `x0`; `op` still supplies the reference
+/// values (`δ0` for the synchronism test, `E_f0` and `P_c0` for held inputs).
+pub fn simulate_from(
+    plant: &Plant,
+    op: &OperatingPoint,
+    x0: &[f64],
+    controls: &[MachineControl],
+    scenario: &Scenario,
+    options: &SimOptions,
+) -> Result<SimResult, SimError> {
+    options.validate()?;
+    let n = plant.n_machines();
+    if x0.len() != plant.n_states() {
+        return Err(SimError::StateLength {
+            expected: plant.n_states(),
+            got: x0.len(),
+        });
+    }
+    validate_controls(plant, op, controls, scenario)?;
+    let events = scenario.validated_events(plant)?;
+    let (initial, bounds) = boundaries(scenario, &events, controls, options.boundary_merge_tol);
+
+    let mut topology = Topology::intact();
+    for a in &initial {
+        apply(&mut topology, *a);
+    }
+    let mut cache: BTreeMap<Topology, ReducedNetwork> = BTreeMap::new();
+    let mut t = scenario.t_start;
+    let mut x = x0.to_vec();
+    let mut held: Vec<Held> = op
+        .machines
+        .iter()
+        .map(|m| Held {
+            e_f_command: m.e_f0,
+            p_c_command: m.p_c0,
+        })
+        .collect();
+    let all_samples: Vec<(usize, SampleKind)> = (0..n)
+        .flat_map(|i| [(i, SampleKind::Field), (i, SampleKind::Valve)])
+        .collect();
+    {
+        let net = network(plant, scenario, &mut cache, &topology, t)?;
+        sample(plant, net, controls, &all_samples, t, &x, &mut held)?;
+    }
+    let mut trace = options.record_trace.then(|| Trace::new(n));
+    let delta0: Vec<f64> = op.machines.iter().map(|m| m.delta0).collect();
+    let mut sync = SyncMonitor {
+        threshold: options.sync_loss_threshold_deg.to_radians(),
+        prev_dev: (0..n)
+            .map(|i| (MachineState::read(&x, i).delta - delta0[i]).abs())
+            .collect(),
+        delta0,
+        prev_t: t,
+        lost: None,
+    };
+    let mut stats = SimStats::default();
+
+    for b in &bounds {
+        if b.t <= t {
+            continue;
+        }
+        // A segment may stop early to put a valve back on its stop; it then resumes from
+        // there on the same topology until it reaches the boundary.
+        while t < b.t {
+            let net = network(plant, scenario, &mut cache, &topology, t)?;
+            let mut seg = Segment {
+                plant,
+                net,
+                controls,
+                held: &held,
+                op,
+                d: scenario.disturbance.values(n, 0.5 * (t + b.t)),
+                nonfinite: Cell::new(None),
+                sync: &mut sync,
+                trace: trace.as_mut(),
+                valve_overshoot: false,
+            };
+            seg.record(t, &x);
+            let result = integrate(&mut seg, t, b.t, &x, options);
+            let nonfinite = seg.nonfinite.get();
+            stats.segments += 1;
+            match result {
+                Ok((t_last, mut y_last, s)) => {
+                    stats.accepted_steps += u64::from(s.accepted_steps);
+                    stats.rejected_steps += u64::from(s.rejected_steps);
+                    stats.evaluations += u64::from(s.num_eval);
+                    if seg.valve_overshoot {
+                        seg.project_valves(&mut y_last);
+                        drop(seg);
+                        x = y_last;
+                        // A stop on the boundary's last step has reached the boundary.
+                        t = if b.t - t_last <= options.boundary_merge_tol {
+                            b.t
+                        } else {
+                            t_last
+                        };
+                        continue;
+                    }
+                    drop(seg);
+                    x = y_last;
+                    if let Some(lost) = sync.lost {
+                        return Ok(SimResult {
+                            outcome: Outcome::LostSynchronism(lost),
+                            trace: trace.unwrap_or_default(),
+                            t_final: t_last,
+                            final_state: x,
+                            stats,
+                        });
+                    }
+                    t = b.t;
+                }
+                Err((t_fail, failure)) => {
+                    return Err(match nonfinite {
+                        Some((t, machine, quantity)) => SimError::NonFinite { t, machine, quantity },
+                        None => SimError::Solver {
+                            t: t_fail,
+                            segment_start: t,
+                            segment_end: b.t,
+                            failure,
+                        },
+                    });
+                }
+            }
+        }
+        t = b.t;
+        for a in &b.events {
+            apply(&mut topology, *a);
+        }
+        if !b.samples.is_empty() {
+            let net = network(plant, scenario, &mut cache, &topology, t)?;
+            sample(plant, net, controls, &b.samples, t, &x, &mut held)?;
+        }
+    }
+    if let Some(tr) = trace.as_mut() {
+        // Final row at the horizon with the final topology and held inputs.
+        let net = network(plant, scenario, &mut cache, &topology, t)?;
+        let mut seg = Segment {
+            plant,
+            net,
+            controls,
+            held: &held,
+            op,
+            d: scenario.disturbance.values(n, t),
+            nonfinite: Cell::new(None),
+            sync: &mut sync,
+            trace: Some(tr),
+            valve_overshoot: false,
+        };
+        seg.record(t, &x);
+    }
+    Ok(SimResult {
+        outcome: Outcome::Completed,
+        trace: trace.unwrap_or_default(),
+        t_final: t,
+        final_state: x,
+        stats,
+    })
+}
+
+fn apply(topology: &mut Topology, action: EventAction) {
+    // The sequence was replayed by `validated_events`, so each switching changes state.
+    match action {
+        EventAction::FaultOn(f) => topology.fault_on(f),
+        EventAction::FaultOff(f) => topology.fault_off(f),
+        EventAction::OpenLine(l) => topology.open(l),
+        EventAction::CloseLine(l) => topology.close(l),
+    };
+}
+
+/// The reduced network of `topology`, reduced once and cached.
+fn network<'c>(
+    plant: &Plant,
+    scenario: &Scenario,
+    cache: &'c mut BTreeMap<Topology, ReducedNetwork>,
+    topology: &Topology,
+    t: f64,
+) -> Result<&'c ReducedNetwork, SimError> {
+    if !cache.contains_key(topology) {
+        let net = plant
+            .reduce(topology, &scenario.faults)
+            .map_err(|source| SimError::Network { t, source })?;
+        cache.insert(topology.clone(), net);
+    }
+    Ok(&cache[topology])
+}
+
+/// Refreshes the zero-order holds listed in `due` at `(t, x)`.
+pub(super) fn sample(
+    plant: &Plant,
+    net: &ReducedNetwork,
+    controls: &[MachineControl],
+    due: &[(usize, SampleKind)],
+    t: f64,
+    x: &[f64],
+    held: &mut [Held],
+) -> Result<(), SimError> {
+    let el = plant.electrical(net, x);
+    for &(i, kind) in due {
+        let meas = plant.measurement(t, x, &el, i);
+        match (kind, &controls[i].field, &controls[i].turbine) {
+            (
+                SampleKind::Field,
+                FieldInput::Law {
+                    controller,
+                    evaluation: Evaluation::Sampled { .. },
+                },
+                _,
+            ) => {
+                let v = controller.field_voltage(&meas);
+                if v.is_nan() {
+                    return Err(SimError::NonFinite {
+                        t,
+                        machine: i,
+                        quantity: Quantity::FieldCommand,
+                    });
+                }
+                held[i].e_f_command = v;
+            }
+            (
+                SampleKind::Valve,
+                _,
+                TurbineInput::Governor {
+                    controller,
+                    evaluation: Evaluation::Sampled { .. },
+                },
+            ) => {
+                let v = controller.valve_command(&meas);
+                if v.is_nan() {
+                    return Err(SimError::NonFinite {
+                        t,
+                        machine: i,
+                        quantity: Quantity::ValveCommand,
+                    });
+                }
+                held[i].p_c_command = v;
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+fn validate_controls(
+    plant: &Plant,
+    op: &OperatingPoint,
+    controls: &[MachineControl],
+    scenario: &Scenario,
+) -> Result<(), SimError> {
+    let n = plant.n_machines();
+    if controls.len() != n {
+        return Err(SimError::ControlCount {
+            expected: n,
+            got: controls.len(),
+        });
+    }
+    if op.machines.len() != n {
+        return Err(SimError::InvalidControl {
+            machine: op.machines.len().min(n),
+            problem: format!(
+                "the operating point has {} machines, the plant {n}",
+                op.machines.len()
+            ),
+        });
+    }
+    let span = scenario.horizon - scenario.t_start;
+    for (i, c) in controls.iter().enumerate() {
+        let (field, valve) = c.evaluations();
+        for eval in [field, valve].into_iter().flatten() {
+            if let Evaluation::Sampled { period } = eval {
+                if !(period.is_finite() && period > 0.0) {
+                    return Err(SimError::InvalidControl {
+                        machine: i,
+                        problem: format!("sampling period must be positive, got {period}"),
+                    });
+                }
+                if span / period > 1e8 {
+                    return Err(SimError::InvalidControl {
+                        machine: i,
+                        problem: format!("sampling period {period} s gives more than 1e8 samples"),
+                    });
+                }
+            }
+        }
+        if valve.is_some() {
+            let (m, lim) = (&op.machines[i], &plant.machines()[i].valve_limits);
+            if !(lim.x_e_min..=lim.x_e_max).contains(&m.x_e0) {
+                return Err(SimError::InvalidControl {
+                    machine: i,
+                    problem: format!(
+                        "steady valve opening X_e0 = P_m0/K_m = {:.4} lies outside the valve range [{}, {}]",
+                        m.x_e0, lim.x_e_min, lim.x_e_max
+                    ),
+                });
+            }
+            if !(lim.p_c_min..=lim.p_c_max).contains(&m.p_c0) {
+                return Err(SimError::InvalidControl {
+                    machine: i,
+                    problem: format!(
+                        "steady valve command P_c0 = {:.4} lies outside the command range [{}, {}]",
+                        m.p_c0, lim.p_c_min, lim.p_c_max
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,88 @@
+//! The closed-loop right-hand side at a single point, outside a simulation.
+
+use std::cell::Cell;
+
+use super::sample;
+use super::schedule::SampleKind;
+use super::segment::{Held, Segment, SyncMonitor};
+use crate::plant::control::MachineControl;
+use crate::plant::error::SimError;
+use crate::plant::init::OperatingPoint;
+use crate::plant::model::Plant;
+use crate::plant::network::ReducedNetwork;
+use crate::plant::trace::MachineSample;
+
+/// The closed-loop right-hand side at one point `(t, x)` on the network `net`, outside a
+/// simulation: writes `dx` and returns everything a trace row holds (applied inputs, `γ_i`,
+/// `g_i`, limit activity). Sampled controllers are evaluated as if a sample were taken at
+/// `(t, x)`. `d` is the disturbance in force (one entry per machine).
+#[allow(clippy::too_many_arguments)]
+pub fn closed_loop_derivative(
+    plant: &Plant,
+    net: &ReducedNetwork,
+    op: &OperatingPoint,
+    controls: &[MachineControl],
+    d: &[f64],
+    t: f64,
+    x: &[f64],
+    dx: &mut [f64],
+) -> Result<Vec<MachineSample>, SimError> {
+    let n = plant.n_machines();
+    if controls.len() != n {
+        return Err(SimError::ControlCount {
+            expected: n,
+            got: controls.len(),
+        });
+    }
+    if x.len() != plant.n_states() || dx.len() != plant.n_states() {
+        return Err(SimError::StateLength {
+            expected: plant.n_states(),
+            got: x.len().min(dx.len()),
+        });
+    }
+    if d.len() != n || op.machines.len() != n {
+        return Err(SimError::InvalidScenario {
+            problem: format!(
+                "need {n} disturbance values and operating-point machines, got {} and {}",
+                d.len(),
+                op.machines.len()
+            ),
+        });
+    }
+    let mut held: Vec<Held> = op
+        .machines
+        .iter()
+        .map(|m| Held {
+            e_f_command: m.e_f0,
+            p_c_command: m.p_c0,
+        })
+        .collect();
+    let all: Vec<(usize, SampleKind)> = (0..n)
+        .flat_map(|i| [(i, SampleKind::Field), (i, SampleKind::Valve)])
+        .collect();
+    sample(plant, net, controls, &all, t, x, &mut held)?;
+    let mut sync = SyncMonitor {
+        threshold: f64::INFINITY,
+        delta0: Vec::new(),
+        prev_t: t,
+        prev_dev: Vec::new(),
+        lost: None,
+    };
+    let seg = Segment {
+        plant,
+        net,
+        controls,
+        held: &held,
+        op,
+        d: d.to_vec(),
+        nonfinite: Cell::new(None),
+        sync: &mut sync,
+        trace: None,
+        valve_overshoot: false,
+    };
+    let ev = seg.evaluate(t, x, dx, true);
+    if let Some((t, machine, quantity)) = seg.nonfinite.get() {
+        return Err(SimError::NonFinite { t, machine, quantity });
+    }
+    Ok(ev.map(|e| e.samples).unwrap_or_default())
+}

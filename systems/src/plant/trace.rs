@@ -1,0 +1,194 @@
+//! Recorded trajectories: one row per accepted solver step (plus every segment start), and
+//! CSV output.
+
+use std::io::{self, Write};
+
+use serde::Serialize;
+
+/// Which input limits act at a recorded point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct LimitFlags {
+    /// `E_f` clipped to its range.
+    pub field: bool,
+    /// Valve held at a position stop.
+    pub valve_position: bool,
+    /// Valve speed at its rate limit.
+    pub valve_rate: bool,
+    /// `P_c` clipped to its range.
+    pub valve_command: bool,
+}
+
+impl LimitFlags {
+    pub fn any(&self) -> bool {
+        self.field || self.valve_position || self.valve_rate || self.valve_command
+    }
+}
+
+/// Per-machine columns of a [`Trace`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MachineTrace {
+    /// `δ` in degrees.
+    pub delta_deg: Vec<f64>,
+    /// `ω` (rad/s).
+    pub omega: Vec<f64>,
+    pub e_q_prime: Vec<f64>,
+    pub p_m: Vec<f64>,
+    pub x_e: Vec<f64>,
+    pub p_e: Vec<f64>,
+    pub q_e: Vec<f64>,
+    pub i_d: Vec<f64>,
+    pub i_q: Vec<f64>,
+    pub v_t: Vec<f64>,
+    /// Applied field voltage (after limits).
+    pub e_f: Vec<f64>,
+    /// Field-voltage command (before limits).
+    pub e_f_command: Vec<f64>,
+    /// Applied valve command (after limits); `P_c0` when the turbine is held (constant `P_m`).
+    pub p_c: Vec<f64>,
+    pub p_c_command: Vec<f64>,
+    /// True excitation interconnection `γ_i` of (16) at this point.
+    pub gamma: Vec<f64>,
+    /// True steam-valve interconnection `g_i = P_ei − P_m0i`.
+    pub g: Vec<f64>,
+    pub limits: Vec<LimitFlags>,
+}
+
+/// One row of a machine's trace, as pushed by the simulator.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MachineSample {
+    pub delta: f64,
+    pub omega: f64,
+    pub e_q_prime: f64,
+    pub p_m: f64,
+    pub x_e: f64,
+    pub p_e: f64,
+    pub q_e: f64,
+    pub i_d: f64,
+    pub i_q: f64,
+    pub v_t: f64,
+    pub e_f: f64,
+    pub e_f_command: f64,
+    pub p_c: f64,
+    pub p_c_command: f64,
+    pub gamma: f64,
+    pub g: f64,
+    pub limits: LimitFlags,
+}
+
+/// Time series of a run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trace {
+    pub t: Vec<f64>,
+    pub machines: Vec<MachineTrace>,
+}
+
+impl Trace {
+    pub fn new(n_machines: usize) -> Self {
+        Self {
+            t: Vec::new(),
+            machines: vec![MachineTrace::default(); n_machines],
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Appends one row.
+    pub fn push(&mut self, t: f64, samples: &[MachineSample]) {
+        self.t.push(t);
+        for (m, s) in self.machines.iter_mut().zip(samples) {
+            m.delta_deg.push(s.delta.to_degrees());
+            m.omega.push(s.omega);
+            m.e_q_prime.push(s.e_q_prime);
+            m.p_m.push(s.p_m);
+            m.x_e.push(s.x_e);
+            m.p_e.push(s.p_e);
+            m.q_e.push(s.q_e);
+            m.i_d.push(s.i_d);
+            m.i_q.push(s.i_q);
+            m.v_t.push(s.v_t);
+            m.e_f.push(s.e_f);
+            m.e_f_command.push(s.e_f_command);
+            m.p_c.push(s.p_c);
+            m.p_c_command.push(s.p_c_command);
+            m.gamma.push(s.gamma);
+            m.g.push(s.g);
+            m.limits.push(s.limits);
+        }
+    }
+
+    /// Writes a CSV with a header `t,delta_deg_1,omega_1,…` (machines numbered from 1).
+    pub fn write_csv<W: Write>(&self, mut w: W) -> io::Result<()> {
+        const COLUMNS: [&str; 17] = [
+            "delta_deg",
+            "omega",
+            "e_q_prime",
+            "p_m",
+            "x_e",
+            "p_e",
+            "q_e",
+            "i_d",
+            "i_q",
+            "v_t",
+            "e_f",
+            "e_f_command",
+            "p_c",
+            "p_c_command",
+            "gamma",
+            "g",
+            "limits",
+        ];
+        write!(w, "t")?;
+        for i in 1..=self.machines.len() {
+            for c in COLUMNS {
+                write!(w, ",{c}_{i}")?;
+            }
+        }
+        writeln!(w)?;
+        for (k, t) in self.t.iter().enumerate() {
+            write!(w, "{t}")?;
+            for m in &self.machines {
+                let cols = [
+                    &m.delta_deg,
+                    &m.omega,
+                    &m.e_q_prime,
+                    &m.p_m,
+                    &m.x_e,
+                    &m.p_e,
+                    &m.q_e,
+                    &m.i_d,
+                    &m.i_q,
+                    &m.v_t,
+                    &m.e_f,
+                    &m.e_f_command,
+                    &m.p_c,
+                    &m.p_c_command,
+                    &m.gamma,
+                    &m.g,
+                ];
+                for c in cols {
+                    write!(w, ",{}", c[k])?;
+                }
+                let l = m.limits[k];
+                // Limit flags as a 4-character code: F(ield), P(osition), R(ate), C(ommand).
+                let code: String = [
+                    (l.field, 'F'),
+                    (l.valve_position, 'P'),
+                    (l.valve_rate, 'R'),
+                    (l.valve_command, 'C'),
+                ]
+                .iter()
+                .map(|&(on, ch)| if on { ch } else { '-' })
+                .collect();
+                write!(w, ",{code}")?;
+            }
+            writeln!(w)?;
+        }
+        Ok(())
+    }
+}
