@@ -14,17 +14,29 @@ const STATES: usize = 10_000;
 
 #[test]
 fn excitation() {
-    for d in [design::<Excitation>(&paper_excitation()), design::<Excitation>(&excitation_n(5))] {
+    for d in [
+        design::<Excitation>(&paper_excitation()),
+        design::<Excitation>(&excitation_n(5)),
+    ] {
         let slack = check_dissipation(&d, 11, STATES, 3.0, 3.0);
-        println!("excitation, {} subsystems: smallest relative slack {slack:e}", d.controllers.len());
+        println!(
+            "excitation, {} subsystems: smallest relative slack {slack:e}",
+            d.controllers.len()
+        );
     }
 }
 
 #[test]
 fn steam_valve() {
-    for d in [design::<SteamValve>(&paper_steam_valve()), design::<SteamValve>(&steam_valve_n(5))] {
+    for d in [
+        design::<SteamValve>(&paper_steam_valve()),
+        design::<SteamValve>(&steam_valve_n(5)),
+    ] {
         let slack = check_dissipation(&d, 12, STATES, 3.0, 1.0);
-        println!("steam valve, {} subsystems: smallest relative slack {slack:e}", d.controllers.len());
+        println!(
+            "steam valve, {} subsystems: smallest relative slack {slack:e}",
+            d.controllers.len()
+        );
     }
 }
 
@@ -44,7 +56,9 @@ fn synthetic_r1_to_r4() {
         let s2 = check_dissipation(&design::<ChainR2>(&chain_r2(n)), 15, STATES, 3.0, 3.0);
         let s3 = check_dissipation(&design::<ChainR3>(&chain_r3(n)), 16, STATES, 3.0, 3.0);
         let s4 = check_dissipation(&design::<ChainR4>(&chain_r4(n)), 17, STATES, 3.0, 2.0);
-        println!("synthetic, {n} subsystems: smallest relative slacks r=1 {s1:e}, r=2 {s2:e}, r=3 {s3:e}, r=4 {s4:e}");
+        println!(
+            "synthetic, {n} subsystems: smallest relative slacks r=1 {s1:e}, r=2 {s2:e}, r=3 {s3:e}, r=4 {s4:e}"
+        );
     }
 }
 
@@ -64,7 +78,11 @@ fn a_wrong_controller_is_caught() {
             Subsystem::control(self.0, x) + 50.0 * tilde
         }
         fn virtual_control(&self, m: usize, x: &[f64]) -> f64 {
-            if m == 2 { self.control(x) } else { self.0.virtual_control(m, x) }
+            if m == 2 {
+                self.control(x)
+            } else {
+                self.0.virtual_control(m, x)
+            }
         }
         fn virtual_control_gradient(&self, m: usize, x: &[f64]) -> Vec<f64> {
             self.0.virtual_control_gradient(m, x)
@@ -92,10 +110,17 @@ fn a_wrong_controller_is_caught() {
     let mut rng = rng(99);
     let violations = (0..1000)
         .filter(|_| {
-            let x: Vec<Vec<f64>> = d.controllers.iter().map(|c| random_state(&mut rng, c.info(), 3.0, 3.0)).collect();
+            let x: Vec<Vec<f64>> = d
+                .controllers
+                .iter()
+                .map(|c| random_state(&mut rng, c.info(), 3.0, 3.0))
+                .collect();
             let ex = verify::worst_case(&subs, &d.plans, &x);
             !verify::dissipation(&subs, &d.plans, &d.solution, &x, &ex).holds(1e-10)
         })
         .count();
-    assert!(violations > 100, "only {violations} of 1000 states caught the detuned controller");
+    assert!(
+        violations > 100,
+        "only {violations} of 1000 states caught the detuned controller"
+    );
 }

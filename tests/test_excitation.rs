@@ -19,7 +19,10 @@ fn round4(x: f64) -> f64 {
 #[test]
 fn riccati_solutions_match_93() {
     let d = paper_excitation_designed();
-    let printed = [[[0.8043, 0.0043], [0.0043, 0.0043]], [[0.8055, 0.0055], [0.0055, 0.0055]]];
+    let printed = [
+        [[0.8043, 0.0043], [0.0043, 0.0043]],
+        [[0.8055, 0.0055], [0.0055, 0.0055]],
+    ];
     for (c, p) in d.controllers.iter().zip(printed) {
         for (row, printed_row) in c.gains.p.iter().zip(p) {
             for (v, pv) in row.iter().zip(printed_row) {
@@ -49,11 +52,22 @@ fn weighting_slope_matches_54() {
     let d = design::<Excitation>(&subs);
     for (i, c) in d.controllers.iter().enumerate() {
         let (design, _) = (&subs[i].1, ());
-        let sum: f64 = subs.iter().map(|(_, _, b)| b.gamma1[i].max(b.gamma2[i]).powi(2)).sum();
+        let sum: f64 = subs
+            .iter()
+            .map(|(_, _, b)| b.gamma1[i].max(b.gamma2[i]).powi(2))
+            .sum();
         let expected = design.l + 2.0 / (design.rho * 0.8) * sum;
-        let Weighting::Linear { phi_p } = c.weighting() else { panic!("linear weighting expected") };
-        assert!((phi_p - expected).abs() <= 1e-12 * expected, "{phi_p} vs {expected}");
-        assert!((phi_p - 107.25).abs() < 1e-9, "the paper's data give 107.25: {phi_p}");
+        let Weighting::Linear { phi_p } = c.weighting() else {
+            panic!("linear weighting expected")
+        };
+        assert!(
+            (phi_p - expected).abs() <= 1e-12 * expected,
+            "{phi_p} vs {expected}"
+        );
+        assert!(
+            (phi_p - 107.25).abs() < 1e-9,
+            "the paper's data give 107.25: {phi_p}"
+        );
     }
 }
 
@@ -62,9 +76,18 @@ fn weighting_slope_matches_54() {
 fn l2_gain_levels() {
     let d = paper_excitation_designed();
     let mu = d.solution.mu;
-    assert_eq!((mu.paper * 2.0 * PI * 100.0).round() / 100.0, 0.63, "μ·2π = {}", mu.paper * 2.0 * PI);
+    assert_eq!(
+        (mu.paper * 2.0 * PI * 100.0).round() / 100.0,
+        0.63,
+        "μ·2π = {}",
+        mu.paper * 2.0 * PI
+    );
     assert!((mu.l2 * 2.0 * PI - mu.paper).abs() < 1e-15);
-    println!("μ (paper convention) = {:.4}/(2π), μ (L2, |C|² = 1/4π²) = {:.5}", mu.paper * 2.0 * PI, mu.l2);
+    println!(
+        "μ (paper convention) = {:.4}/(2π), μ (L2, |C|² = 1/4π²) = {:.5}",
+        mu.paper * 2.0 * PI,
+        mu.l2
+    );
 }
 
 /// The closed form of synthesis.md §3: with b = ω0/2H, a = D/2H,
@@ -74,7 +97,9 @@ fn l2_gain_levels() {
 fn closed_form(c: &Excitation) -> [f64; 3] {
     let p = &c.params;
     let g = &c.gains;
-    let Weighting::Linear { phi_p } = c.weighting() else { unreachable!() };
+    let Weighting::Linear { phi_p } = c.weighting() else {
+        unreachable!()
+    };
     let b = p.omega0 / (2.0 * p.h);
     let a = p.damping / (2.0 * p.h);
     let k0 = -2.0 * p.h / p.omega0;
@@ -102,7 +127,12 @@ fn gains(c: &Excitation) -> [f64; 3] {
 fn assert_close(a: [f64; 3], b: [f64; 3], what: &str) {
     for k in 0..3 {
         let rel = (a[k] - b[k]).abs() / b[k].abs();
-        assert!(rel <= 1e-12, "{what}: gain {k}: {} vs {} (relative {rel:e})", a[k], b[k]);
+        assert!(
+            rel <= 1e-12,
+            "{what}: gain {k}: {} vs {} (relative {rel:e})",
+            a[k],
+            b[k]
+        );
     }
 }
 
@@ -116,7 +146,13 @@ fn generated_law_equals_closed_form_on_paper_data() {
         let x = [0.3, -1.7, 0.25];
         let lin = g[0] * x[0] + g[1] * x[1] + g[2] * x[2];
         assert!((c.control(&x) - lin).abs() <= 1e-12 * lin.abs().max(1.0));
-        println!("generator {}: derived v_f = {:.2} Δδ + {:.2} ω + {:.2} ΔP_e", i + 1, g[0], g[1], g[2]);
+        println!(
+            "generator {}: derived v_f = {:.2} Δδ + {:.2} ω + {:.2} ΔP_e",
+            i + 1,
+            g[0],
+            g[1],
+            g[2]
+        );
     }
 }
 
@@ -169,7 +205,12 @@ fn printed_gains_94_differ_from_the_derived_law() {
         let g = gains(c);
         println!("derived {g:.2?} vs printed (94) {p:?}");
         for k in 0..3 {
-            assert!(g[k].abs() > p[k].abs(), "gain {k}: derived {} vs printed {}", g[k], p[k]);
+            assert!(
+                g[k].abs() > p[k].abs(),
+                "gain {k}: derived {} vs printed {}",
+                g[k],
+                p[k]
+            );
         }
     }
 }

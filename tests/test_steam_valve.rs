@@ -17,7 +17,10 @@ fn round4(x: f64) -> f64 {
 #[test]
 fn riccati_solutions_match_101() {
     let d = design::<SteamValve>(&paper_steam_valve());
-    let printed = [[[0.8036, 0.0036], [0.0036, 0.0036]], [[0.8046, 0.0046], [0.0046, 0.0046]]];
+    let printed = [
+        [[0.8036, 0.0036], [0.0036, 0.0036]],
+        [[0.8046, 0.0046], [0.0046, 0.0046]],
+    ];
     for (c, p) in d.controllers.iter().zip(printed) {
         for (row, printed_row) in c.gains.p.iter().zip(p) {
             for (v, pv) in row.iter().zip(printed_row) {
@@ -37,7 +40,9 @@ fn weighting_constant_matches_90() {
     for (i, c) in d.controllers.iter().enumerate() {
         let sum: f64 = subs.iter().map(|(_, _, b)| b.g_sin[i].powi(2)).sum();
         let expected = 3.0 / (subs[i].1.rho * 0.8) * sum;
-        let Weighting::Sin { l, k, lambda_max } = c.weighting() else { panic!("sin weighting expected") };
+        let Weighting::Sin { l, k, lambda_max } = c.weighting() else {
+            panic!("sin weighting expected")
+        };
         assert_eq!(l, 2.0);
         assert!((k - expected).abs() <= 1e-12 * expected, "K = {k} vs {expected}");
         assert!((lambda_max - d.solution.subsystems[i].lambda_max_p).abs() < 1e-15);
@@ -49,8 +54,17 @@ fn weighting_constant_matches_90() {
 fn l2_gain_levels() {
     let d = design::<SteamValve>(&paper_steam_valve());
     let mu = d.solution.mu;
-    assert_eq!((mu.paper * 2.0 * PI * 100.0).round() / 100.0, 0.94, "μ·2π = {}", mu.paper * 2.0 * PI);
-    println!("μ (paper convention) = {:.4}/(2π), μ (L2) = {:.5}", mu.paper * 2.0 * PI, mu.l2);
+    assert_eq!(
+        (mu.paper * 2.0 * PI * 100.0).round() / 100.0,
+        0.94,
+        "μ·2π = {}",
+        mu.paper * 2.0 * PI
+    );
+    println!(
+        "μ (paper convention) = {:.4}/(2π), μ (L2) = {:.5}",
+        mu.paper * 2.0 * PI,
+        mu.l2
+    );
 }
 
 /// The emitted φ, φ', φ'', φ''' equal the runtime's `Weighting` (its own
@@ -60,14 +74,31 @@ fn emitted_weighting_matches_the_runtime() {
     let d = design::<SteamValve>(&paper_steam_valve());
     for c in &d.controllers {
         let w = c.weighting();
-        let Weighting::Sin { lambda_max, .. } = w else { unreachable!() };
-        for &eta in &[0.0, 1e-6, 0.01, 0.3, 1.0, 1.5, FRAC_PI_2 - 1e-9, FRAC_PI_2 + 1e-9, 1.7, 2.5, 10.0] {
+        let Weighting::Sin { lambda_max, .. } = w else {
+            unreachable!()
+        };
+        for &eta in &[
+            0.0,
+            1e-6,
+            0.01,
+            0.3,
+            1.0,
+            1.5,
+            FRAC_PI_2 - 1e-9,
+            FRAC_PI_2 + 1e-9,
+            1.7,
+            2.5,
+            10.0,
+        ] {
             let v0 = eta * eta * lambda_max;
             let emitted = [c.phi(v0), c.phi_d1(v0), c.phi_d2(v0), c.phi_d3(v0)];
             for (order, e) in emitted.iter().enumerate() {
                 let r = w.derivative(order, v0);
                 let tol = 1e-13 * r.abs().max(1e-300) + 1e-300;
-                assert!((e - r).abs() <= tol.max(4.0 * f64::EPSILON * r.abs()), "η = {eta}, order {order}: emitted {e} vs runtime {r}");
+                assert!(
+                    (e - r).abs() <= tol.max(4.0 * f64::EPSILON * r.abs()),
+                    "η = {eta}, order {order}: emitted {e} vs runtime {r}"
+                );
             }
         }
     }
@@ -89,7 +120,11 @@ fn control_gain_at_the_origin_is_huge() {
             })
             .collect();
         let shown: Vec<String> = grad.iter().map(|g| format!("{g:.3e}")).collect();
-        println!("generator {}: ∂u/∂(δ, ω, P_m, X_e) at 0 = [{}]", i + 1, shown.join(", "));
+        println!(
+            "generator {}: ∂u/∂(δ, ω, P_m, X_e) at 0 = [{}]",
+            i + 1,
+            shown.join(", ")
+        );
         assert!(grad[0].abs() > 1e6, "∂u/∂δ = {}", grad[0]);
     }
 }

@@ -349,6 +349,20 @@ pub fn check(sys: System) -> syn::Result<Model> {
         }
     }
 
+    // A declared disturbance must enter somewhere (else declare none).
+    if let Some(d) = &disturbance {
+        let used = slots
+            .iter()
+            .flatten()
+            .any(|e| e.rhs.find(&d.to_string()).is_some());
+        if !used {
+            errs.push(
+                d.span(),
+                format!("the disturbance `{d}` does not appear in any equation; remove the declaration if the model has none"),
+            );
+        }
+    }
+
     // Interconnections: each in exactly one equation, each with one bound.
     for s in &interconnections {
         let uses: Vec<usize> = slots

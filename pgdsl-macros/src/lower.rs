@@ -356,12 +356,15 @@ impl Splitter<'_> {
                 let c = self.arena.diff(f, v);
                 if !self.params_only(c) {
                     let vname = self.arena.sym_name(v).to_owned();
-                    let span = self.span_of(i, &vname);
+                    let rhs = &self.model.equations[i].rhs;
+                    let span = nonlinear_use(rhs, &vname, self.model).unwrap_or(self.span_of(i, &vname));
                     let culprit = self.first_non_param(c).unwrap_or_default();
                     self.errs.push(
                         span,
                         format!("`d/dt {eq_state}` must be linear in the z states and `{}` (z' = A z + B ξ₁ + …): the coefficient of `{vname}` depends on `{culprit}`", self.model.chain[0]),
                     );
+                    // One error per equation: in `omega * p_m` both coefficients fail.
+                    break;
                 } else if j < kappa {
                     a[i][j] = c;
                 } else {
@@ -467,7 +470,9 @@ impl Splitter<'_> {
             } else if !self.params_only(bm) {
                 let culprit = self.first_non_param(bm).unwrap_or_default();
                 self.errs.push(
-                    occurs.unwrap_or(eq.state.span()),
+                    nonlinear_use(&eq.rhs, &next_name, self.model)
+                        .or(occurs)
+                        .unwrap_or(eq.state.span()),
                     format!("`{next_name}` must enter `d/dt {own}` linearly, as b·{next_name} with b a parameter expression: here b depends on `{culprit}`"),
                 );
             }
@@ -484,11 +489,21 @@ impl Splitter<'_> {
             let ci = self.arena.diff(output, syms.states[i]);
             if !self.params_only(ci) {
                 let name = self.model.z[i].to_string();
-                let span = self.model.output.expr.find(&name).unwrap_or(out_span);
+                let expr = &self.model.output.expr;
+                let span = nonlinear_use(expr, &name, self.model)
+                    .or(expr.find(&name))
+                    .unwrap_or(out_span);
                 self.errs
                     .push(span, "the output must be linear in the z states (y = C z)");
+                break;
             }
             c.push(ci);
+        }
+        if self.errs.is_empty() && c.iter().all(|&ci| self.arena.is_zero(ci)) {
+            self.errs.push(
+                out_span,
+                "the output must depend on the z states (y = C z with C ≠ 0)",
+            );
         }
         let zero_z = self.zero_map(&syms.states[..kappa]);
         let y0 = self.arena.subst(output, &zero_z);
@@ -519,15 +534,35 @@ impl Splitter<'_> {
     }
 }
 
+/// Parameters, numbers and `pi` only.
+fn is_constant(e: &Expr, model: &Model) -> bool {
+    e.idents()
+        .iter()
+        .all(|i| *i == "pi" || matches!(model.roles.get(&i.to_string()), Some(Role::Param(_))))
+}
+
+/// For a spanned error only: the first occurrence of `name` in `e` where `e`
+/// is not linear in it — `omega` in `k * omega * p_m`, not in `-omega / t`.
+fn nonlinear_use(e: &Expr, name: &str, model: &Model) -> Option<Span> {
+    match e {
+        Expr::Num(..) | Expr::Ident(_) => None,
+        Expr::Binary(_, BinOp::Add | BinOp::Sub, a, b) => {
+            nonlinear_use(a, name, model).or_else(|| nonlinear_use(b, name, model))
+        }
+        Expr::Neg(_, a) => nonlinear_use(a, name, model),
+        Expr::Binary(_, BinOp::Mul, a, b) if is_constant(a, model) => nonlinear_use(b, name, model),
+        Expr::Binary(_, BinOp::Mul | BinOp::Div, a, b) if is_constant(b, model) => {
+            nonlinear_use(a, name, model)
+        }
+        nonlinear => nonlinear.find(name),
+    }
+}
+
 /// For a spanned error only: the first part of `e` made of parameters and
 /// numbers alone that is added to the rest — the likely offset, `omega_s` in
 /// `omega - omega_s` or `p_m0` in `k * (p_m - p_m0)`.
 fn constant_term<'e>(e: &'e Expr, model: &Model) -> Option<&'e Expr> {
-    let constant = |e: &Expr| {
-        e.idents()
-            .iter()
-            .all(|i| *i == "pi" || matches!(model.roles.get(&i.to_string()), Some(Role::Param(_))))
-    };
+    let constant = |e: &Expr| is_constant(e, model);
     if constant(e) {
         return Some(e);
     }

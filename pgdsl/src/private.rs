@@ -219,6 +219,11 @@ pub fn state<const N: usize>(x: &[f64]) -> &[f64; N] {
         .unwrap_or_else(|_| panic!("expected a slice of length {N}, got {}", x.len()))
 }
 
+/// `Σ_k coeffs[k] x^k` by Horner's rule (the emitted series of ϖ and its integral).
+pub fn horner(x: f64, coeffs: &[f64]) -> f64 {
+    coeffs.iter().rev().fold(0.0, |acc, c| acc * x + c)
+}
+
 /// `sign(x)` with `sign(0) = 0`: the a.e. derivative of `|x|`.
 pub fn sign(x: f64) -> f64 {
     if x > 0.0 {

@@ -78,7 +78,10 @@ pub fn check_gradients<M: Model>(
             tested += 1;
         }
         if sin {
-            assert!(inside > count / 20 && outside > count / 20, "both sides of η = π/2: {inside} / {outside}");
+            assert!(
+                inside > count / 20 && outside > count / 20,
+                "both sides of η = π/2: {inside} / {outside}"
+            );
         }
     }
     worst
@@ -88,7 +91,13 @@ pub fn check_gradients<M: Model>(
 /// the interconnection after domination (56)/(92) at `count` random global
 /// states, against the worst admissible interconnections and disturbances.
 /// Returns the smallest relative slack (≥ 0 up to rounding).
-pub fn check_dissipation<M: Model>(d: &Designed<M>, seed: u64, count: usize, z_scale: f64, xi_scale: f64) -> f64 {
+pub fn check_dissipation<M: Model>(
+    d: &Designed<M>,
+    seed: u64,
+    count: usize,
+    z_scale: f64,
+    xi_scale: f64,
+) -> f64 {
     let mut rng = rng(seed);
     let subs: Vec<&dyn Subsystem> = d.controllers.iter().map(|c| c as &dyn Subsystem).collect();
     let mut worst = f64::INFINITY;
@@ -168,7 +177,13 @@ pub fn paper_steam_valve() -> Vec<(SteamValveParams, Design, SteamValveBounds)> 
     TABLE_1
         .iter()
         .zip([1.4, 1.5])
-        .map(|(&(h, d, _), g)| (steam_params(h, d), steam_valve::paper_design(), SteamValveBounds { g_sin: vec![g; 2] }))
+        .map(|(&(h, d, _), g)| {
+            (
+                steam_params(h, d),
+                steam_valve::paper_design(),
+                SteamValveBounds { g_sin: vec![g; 2] },
+            )
+        })
         .collect()
 }
 
@@ -203,7 +218,15 @@ pub fn excitation_n(n: usize) -> Vec<(ExcitationParams, Design, ExcitationBounds
 pub fn steam_valve_n(n: usize) -> Vec<(SteamValveParams, Design, SteamValveBounds)> {
     varied_machines(n)
         .into_iter()
-        .map(|(h, d, _, s)| (steam_params(h, d), steam_valve::paper_design(), SteamValveBounds { g_sin: vec![1.4 * s; n] }))
+        .map(|(h, d, _, s)| {
+            (
+                steam_params(h, d),
+                steam_valve::paper_design(),
+                SteamValveBounds {
+                    g_sin: vec![1.4 * s; n],
+                },
+            )
+        })
         .collect()
 }
 

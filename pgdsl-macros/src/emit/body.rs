@@ -183,13 +183,13 @@ impl<'a> Printer<'a> {
                 (quote! { if #l #op #r #t else #e }, Prec::Atom)
             }
             Node::Poly(x, cs) => {
-                let xt = self.expr_at(x, Prec::Atom);
-                let mut acc = number(cs[cs.len() - 1]).0;
-                for c in cs[..cs.len() - 1].iter().rev() {
-                    let ct = number(*c).0;
-                    acc = quote! { #ct + #xt * (#acc) };
-                }
-                (acc, Prec::Sum)
+                // A series: the coefficients as an array, evaluated by Horner's rule.
+                let xt = self.expr_at(x, Prec::Sum);
+                let coeffs = cs.iter().map(|c| number(*c).0);
+                (
+                    quote! { ::pgdsl::__private::horner(#xt, &[#(#coeffs),*]) },
+                    Prec::Atom,
+                )
             }
             Node::Call(Callee::Phi(k), a) => {
                 let method = if k == 0 {
@@ -395,8 +395,15 @@ fn join(parts: &[TokenStream], sep: TokenStream) -> TokenStream {
     out
 }
 
+/// A float literal that round-trips; scientific notation for very small or
+/// large magnitudes (`5.638100876196114e-7`, not `0.0000005638…`).
 fn float(v: f64) -> TokenStream {
-    let lit = Literal::f64_unsuffixed(v.abs());
+    let a = v.abs();
+    let lit = if a != 0.0 && !(1e-4..1e16).contains(&a) {
+        format!("{a:e}").parse::<Literal>().expect("a float literal")
+    } else {
+        Literal::f64_unsuffixed(a)
+    };
     if v < 0.0 {
         quote! { -#lit }
     } else {

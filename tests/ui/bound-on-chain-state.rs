@@ -1,0 +1,26 @@
+// Interconnection bounds are functions of the z states of every subsystem;
+// `p_e` is a chain state.
+use pgdsl::backstepping;
+
+backstepping! {
+    pub system Excitation {
+        params { h, damping, omega0, t_d0 }
+        z = [delta, omega];
+        chain = [p_e];
+        input v_f;
+        disturbance d;
+        interconnection gamma;
+        d/dt delta = omega;
+        d/dt omega = -damping / (2 * h) * omega - omega0 / (2 * h) * p_e + d;
+        d/dt p_e = -p_e / t_d0 + v_f / t_d0 + gamma;
+        |gamma| <= sum_j(gamma1[j] * |sin(delta[j])| + gamma2[j] * |p_e[j]|);
+        output y = omega / (2 * pi);
+    }
+}
+
+fn main() {
+    let _ = ExcitationBounds {
+        gamma1: vec![0.1],
+        gamma2: vec![0.1],
+    };
+}

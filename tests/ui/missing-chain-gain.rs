@@ -1,0 +1,34 @@
+// The turbine equation forgets the valve position `x_e`: the chain
+// `p_m → x_e → p_c` is broken, `p_m` cannot be steered.
+use pgdsl::backstepping;
+
+backstepping! {
+    pub system SteamValve {
+        params { h, damping, omega0, t_m, k_m, t_e, r, k_e }
+        z = [delta, omega];
+        chain = [p_m, x_e];
+        input p_c;
+        disturbance d;
+        interconnection g;
+        d/dt delta = omega;
+        d/dt omega = -damping / (2 * h) * omega + omega0 / (2 * h) * (p_m - g) + d;
+        d/dt p_m = -p_m / t_m;
+        d/dt x_e = -k_e / (t_e * r * omega0) * omega - x_e / t_e + p_c / t_e;
+        |g| <= sum_j(g_sin[j] * |sin(delta[j])|);
+        output y = omega / (2 * pi);
+    }
+}
+
+fn main() {
+    let params = SteamValveParams {
+        h: 4.0,
+        damping: 5.0,
+        omega0: 314.159,
+        t_m: 0.35,
+        k_m: 1.0,
+        t_e: 0.1,
+        r: 0.05,
+        k_e: 1.0,
+    };
+    let _ = (params, SteamValveBounds::default());
+}

@@ -1,0 +1,23 @@
+// `v_f` is used but the `input` declaration is missing.
+use pgdsl::backstepping;
+
+backstepping! {
+    pub system Excitation {
+        params { h, damping, omega0, t_d0 }
+        z = [delta, omega];
+        chain = [p_e];
+        d/dt delta = omega;
+        d/dt omega = -damping / (2 * h) * omega - omega0 / (2 * h) * p_e;
+        d/dt p_e = -p_e / t_d0 + v_f / t_d0;
+        output y = omega / (2 * pi);
+    }
+}
+
+fn main() {
+    let _ = ExcitationParams {
+        h: 4.0,
+        damping: 5.0,
+        omega0: 314.159,
+        t_d0: 6.9,
+    };
+}

@@ -1,0 +1,29 @@
+// Expressions may call sin, cos, sqrt, exp, ln and abs only.
+use pgdsl::backstepping;
+
+backstepping! {
+    pub system Excitation {
+        params { h, damping, omega0, t_d0, k_s }
+        z = [delta, omega];
+        chain = [p_e];
+        input v_f;
+        disturbance d;
+        interconnection gamma;
+        d/dt delta = omega;
+        d/dt omega = -damping / (2 * h) * omega - omega0 / (2 * h) * p_e + d;
+        d/dt p_e = -p_e / t_d0 + v_f / t_d0 + k_s * tanh(omega) + gamma;
+        |gamma| <= sum_j(gamma1[j] * |sin(delta[j])| + gamma2[j] * |omega[j]|);
+        output y = omega / (2 * pi);
+    }
+}
+
+fn main() {
+    let params = ExcitationParams {
+        h: 4.0,
+        damping: 5.0,
+        omega0: 314.159,
+        t_d0: 6.9,
+        k_s: 0.5,
+    };
+    let _ = params;
+}

@@ -1,0 +1,19 @@
+// The z-block is written in absolute coordinates (`p_m - p_m0`): it must
+// vanish at the origin, so declare the deviation `p_m` from `p_m0` instead.
+use pgdsl::backstepping;
+
+backstepping! {
+    pub system SteamValve {
+        params { h, damping, omega0, p_m0, t_m, k_m, t_e, r, k_e }
+        z = [delta, omega];
+        chain = [p_m, x_e];
+        input p_c;
+        d/dt delta = omega;
+        d/dt omega = -damping / (2 * h) * omega + omega0 / (2 * h) * (p_m - p_m0);
+        d/dt p_m = -p_m / t_m + k_m / t_m * x_e;
+        d/dt x_e = -k_e / (t_e * r * omega0) * omega - x_e / t_e + p_c / t_e;
+        output y = omega / (2 * pi);
+    }
+}
+
+fn main() {}
