@@ -56,14 +56,6 @@ pub struct Ir {
     pub output: Vec<Id>,
 }
 
-impl Ir {
-    /// Nodes in the arena (for growth measurements).
-    #[cfg(test)]
-    pub fn arena_len(&self) -> usize {
-        self.arena.len()
-    }
-}
-
 pub fn lower(model: &Model) -> syn::Result<Ir> {
     let mut arena = Arena::new();
     let kappa = model.kappa();

@@ -6,42 +6,40 @@ use quote::quote;
 
 use crate::expand::{expand, pretty};
 
-pub fn excitation() -> TokenStream {
-    quote! {
-        /// Excitation loop, eq. (33).
-        pub system Excitation {
-            params { h, damping, omega0, t_d0 }
-            z = [delta, omega];
-            chain = [p_e];
-            input v_f;
-            disturbance d;
-            interconnection gamma;
-            d/dt delta = omega;
-            d/dt omega = -damping / (2 * h) * omega - omega0 / (2 * h) * p_e + d;
-            d/dt p_e = -p_e / t_d0 + v_f / t_d0 + gamma;
-            |gamma| <= sum_j(gamma1[j] * |sin(delta[j])| + gamma2[j] * |omega[j]|);
-            output y = omega / (2 * pi);
+/// Every `backstepping! { … }` invocation in the model files of `systems`,
+/// as (system name, macro input): the tests expand the real models, not copies.
+pub fn model_invocations() -> Vec<(String, TokenStream)> {
+    use proc_macro2::TokenTree;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../systems/src/models");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .expect("systems/src/models")
+        .map(|e| e.expect("dir entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "rs"))
+        .collect();
+    files.sort();
+    let mut out = Vec::new();
+    for file in files {
+        let text = std::fs::read_to_string(&file).expect("readable");
+        let tokens: Vec<TokenTree> = text.parse::<TokenStream>().expect("lexes").into_iter().collect();
+        for w in tokens.windows(3) {
+            if let (TokenTree::Ident(i), TokenTree::Punct(p), TokenTree::Group(g)) = (&w[0], &w[1], &w[2])
+                && i == "backstepping"
+                && p.as_char() == '!'
+            {
+                let system: crate::ast::System = syn::parse2(g.stream()).expect("a model parses");
+                out.push((system.name.to_string(), g.stream()));
+            }
         }
     }
+    out
 }
 
-pub fn steam_valve() -> TokenStream {
-    quote! {
-        pub system SteamValve {
-            params { h, damping, omega0, t_m, k_m, t_e, r, k_e }
-            z = [delta, omega];
-            chain = [p_m, x_e];
-            input p_c;
-            disturbance d;
-            interconnection g;
-            d/dt delta = omega;
-            d/dt omega = -damping / (2 * h) * omega + omega0 / (2 * h) * (p_m - g) + d;
-            d/dt p_m = -p_m / t_m + k_m / t_m * x_e;
-            d/dt x_e = -k_e / (t_e * r * omega0) * omega - x_e / t_e + p_c / t_e;
-            |g| <= sum_j(g_sin[j] * |sin(delta[j])|);
-            output y = omega / (2 * pi);
-        }
-    }
+pub fn model(name: &str) -> TokenStream {
+    model_invocations()
+        .into_iter()
+        .find(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("no model `{name}` in systems/src/models"))
+        .1
 }
 
 fn expanded(input: TokenStream) -> String {
@@ -50,17 +48,16 @@ fn expanded(input: TokenStream) -> String {
 
 #[test]
 fn excitation_expands_to_parseable_rust() {
-    let src = expanded(excitation());
+    let src = expanded(model("Excitation"));
     assert!(!src.contains("compile_error"), "{src}");
     assert!(src.contains("pub fn control(&self"), "{src}");
     assert!(src.contains("pub fn xi_star_1(&self"));
     assert!(src.contains("pub fn grad_xi_star_1(&self"));
-    println!("{src}");
 }
 
 #[test]
 fn steam_valve_expands_to_parseable_rust() {
-    let src = expanded(steam_valve());
+    let src = expanded(model("SteamValve"));
     assert!(!src.contains("compile_error"), "{src}");
     assert!(src.contains("pub fn phi_d3(&self"), "{src}");
     assert!(
@@ -71,16 +68,12 @@ fn steam_valve_expands_to_parseable_rust() {
 
 #[test]
 fn expansion_is_deterministic() {
-    assert_eq!(expanded(steam_valve()), expanded(steam_valve()));
+    assert_eq!(expanded(model("SteamValve")), expanded(model("SteamValve")));
 }
 
-/// The growth family: the swing equation with a sin-bounded z-level
-/// interconnection (nonlinear φ), then a chain of r nonlinear lags
-/// `ξ_m' = −ξ_m/t + k sin(ξ_{m−1}) + ξ_{m+1}/t` with ξ₀ := δ.
-pub fn growth_family(r: usize) -> TokenStream {
-    growth_variant(r, true, true)
-}
-
+/// The growth family: the swing equation with a z-level interconnection,
+/// then a chain of r lags `ξ_m' = −ξ_m/t + k g(ξ_{m−1}) + ξ_{m+1}/t`
+/// (ξ₀ := δ) with `g` linear or `sin`, and a linear or sin-type bound.
 pub fn growth_variant(r: usize, nonlinear_chain: bool, sin_bound: bool) -> TokenStream {
     let chain: Vec<proc_macro2::Ident> = (1..=r).map(|m| quote::format_ident!("xi{}", m)).collect();
     let mut eqs = Vec::new();
@@ -126,100 +119,77 @@ pub fn growth_variant(r: usize, nonlinear_chain: bool, sin_bound: bool) -> Token
     }
 }
 
-/// Emitted operations and expansion time for r = 1..6 of the growth family.
-/// Run `cargo test --release -p pgdsl-macros growth -- --nocapture` for the table.
-#[test]
-fn growth_is_polynomial() {
-    let max_r: usize = std::env::var("GROWTH_MAX_R")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(6);
-    let variants: Vec<(bool, bool)> = match std::env::var("GROWTH_VARIANT").as_deref() {
-        Ok("linear") => vec![(false, false)],
-        _ => vec![(false, false), (true, false), (false, true), (true, true)],
-    };
-    for (nl, sb) in variants {
-        println!("nonlinear chain {nl}, sin bound {sb}");
-        let mut rows = Vec::new();
-        for r in 1..=max_r {
-            let tokens = growth_variant(r, nl, sb);
+/// (emitted ops over all functions, ops in `control`, expansion time) for r = 1..=max_r.
+fn growth_table(max_r: usize, nonlinear_chain: bool, sin_bound: bool) -> Vec<(usize, usize, f64)> {
+    (1..=max_r)
+        .map(|r| {
             let start = std::time::Instant::now();
-            let system: crate::ast::System = syn::parse2(tokens).expect("parses");
+            let system: crate::ast::System = syn::parse2(growth_variant(r, nonlinear_chain, sin_bound)).expect("parses");
             let model = crate::check::check(system).expect("checks");
             let mut ir = crate::lower::lower(&model).expect("lowers");
             let syn = crate::synth::synthesize(&mut ir, model.weighting);
             let emitted = crate::emit::emit(&model, &mut ir, &syn);
             let _ = pretty(&emitted.items);
-            let elapsed = start.elapsed();
-            let ops: usize = emitted.ops.iter().map(|(_, n)| n).sum();
-            let control = emitted
-                .ops
-                .iter()
-                .find(|(f, _)| f == "control")
-                .map(|(_, n)| *n)
-                .unwrap_or(0);
-            rows.push((r, ops, control, ir.arena_len(), elapsed));
-        }
-        println!("r | emitted ops (all fns) | ops in control | arena nodes | expansion time");
-        for (r, ops, control, nodes, t) in &rows {
-            println!(
-                "{r} | {ops} | {control} | {nodes} | {:.1} ms",
-                t.as_secs_f64() * 1e3
-            );
-        }
-        let ops: Vec<f64> = rows.iter().map(|r| r.1 as f64).collect();
-        for w in ops.windows(2) {
-            println!("ratio {:.3}", w[1] / w[0]);
-        }
+            let ms = start.elapsed().as_secs_f64() * 1e3;
+            let total: usize = emitted.ops.iter().map(|(_, n)| n).sum();
+            let control = emitted.ops.iter().find(|(f, _)| f == "control").map_or(0, |(_, n)| *n);
+            (total, control, ms)
+        })
+        .collect()
+}
+
+fn print_growth(title: &str, rows: &[(usize, usize, f64)]) {
+    println!("{title}");
+    println!("r | emitted ops (all fns) | ops in control | ratio | expansion time");
+    for (i, (total, control, ms)) in rows.iter().enumerate() {
+        let ratio = if i == 0 { String::new() } else { format!("{:.2}", *total as f64 / rows[i - 1].0 as f64) };
+        println!("{} | {total} | {control} | {ratio} | {ms:.1} ms", i + 1);
     }
 }
 
-/// Diagnostic: nodes reachable from the control that are structurally
-/// distinct but numerically equal (at two random points) — sharing a
-/// stronger canonical form could still find.
+/// Emitted operations for chain lengths r = 1..6: polynomial for the family
+/// whose nonlinearity does not propagate through the recursion (linear lags,
+/// linear bound): the growth ratio falls toward 1. For a sin-type bound the
+/// weighting φ'(V0) is nonlinear, no derivative collapses, and the program
+/// grows by a roughly constant factor per step (printed, not asserted: it is
+/// the structure of backstepping, not a defect the engine could remove).
+/// `cargo test --release -p pgdsl-macros growth -- --nocapture` prints the
+/// tables; `GROWTH_MAX_R=10` extends them.
 #[test]
-fn duplicate_values_in_control() {
-    use std::collections::{HashMap, HashSet};
-    let r: usize = std::env::var("DUP_R")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(3);
-    for (nl, sb) in [(false, false), (false, true)] {
-        let system: crate::ast::System = syn::parse2(growth_variant(r, nl, sb)).expect("parses");
-        let model = crate::check::check(system).expect("checks");
-        let mut ir = crate::lower::lower(&model).expect("lowers");
-        let syn = crate::synth::synthesize(&mut ir, model.weighting);
-        let a = &ir.arena;
-        let mut seen = HashSet::new();
-        let mut stack = vec![syn.control()];
-        while let Some(id) = stack.pop() {
-            if seen.insert(id) {
-                stack.extend(a.node(id).children());
-            }
-        }
-        struct E(u64);
-        impl crate::sym::Env for E {
-            fn sym(&self, s: crate::sym::Sym) -> f64 {
-                let h = (s.index() as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15 ^ self.0);
-                0.3 + (h % 1000) as f64 / 700.0
-            }
-            fn call(&self, c: crate::sym::Callee, x: f64) -> f64 {
-                let crate::sym::Callee::Phi(k) = c;
-                (k as f64 + 1.3) * (-(x * 0.1 + self.0 as f64 * 0.01)).exp()
-            }
-        }
-        let mut classes: HashMap<(i64, i64), usize> = HashMap::new();
-        for &id in &seen {
-            let v1 = a.eval(id, &E(1));
-            let v2 = a.eval(id, &E(7));
-            let key = |v: f64| (v * 1e9).round() as i64;
-            *classes.entry((key(v1), key(v2))).or_insert(0) += 1;
-        }
-        let dup: usize = classes.values().map(|n| n - 1).sum();
-        println!(
-            "nonlinear chain {nl}, sin {sb}, r = {r}: {} nodes, {} distinct values, {dup} duplicates",
-            seen.len(),
-            classes.len()
-        );
+fn growth_is_polynomial_for_linear_chains() {
+    let max_r: usize = std::env::var("GROWTH_MAX_R").ok().and_then(|v| v.parse().ok()).unwrap_or(6);
+    let linear = growth_table(max_r, false, false);
+    print_growth("linear lags, linear bound (linear φ)", &linear);
+    let ratios: Vec<f64> = linear.windows(2).map(|w| w[1].0 as f64 / w[0].0 as f64).collect();
+    for w in ratios.windows(2) {
+        assert!(w[1] < w[0], "the growth ratio must fall (polynomial growth): {ratios:?}");
+    }
+    // Local exponent ln(ratio)/ln((r+1)/r) well below that of r^4.
+    let r = (max_r - 1) as f64;
+    let exponent = ratios[ratios.len() - 1].ln() / ((r + 1.0) / r).ln();
+    assert!(exponent < 4.0, "local exponent {exponent:.2} at r = {max_r}");
+    println!("local exponent at r = {max_r}: {exponent:.2}");
+    let sin = growth_table(max_r.min(5), false, true);
+    print_growth("linear lags, sin-type bound (nonlinear φ)", &sin);
+}
+
+/// Expansion time and emitted operations of every model in `systems`:
+/// `cargo test --release -p pgdsl-macros model_expansion -- --nocapture`.
+#[test]
+fn model_expansion_report() {
+    println!("model | r | κ | emitted ops | ops in control | expansion time");
+    for (name, tokens) in model_invocations() {
+        let start = std::time::Instant::now();
+        let out = expand(tokens);
+        let elapsed = start.elapsed();
+        let system: crate::ast::System = syn::parse2(model(&name)).expect("parses");
+        let m = crate::check::check(system).expect("checks");
+        let mut ir = crate::lower::lower(&m).expect("lowers");
+        let syn = crate::synth::synthesize(&mut ir, m.weighting);
+        let emitted = crate::emit::emit(&m, &mut ir, &syn);
+        let total: usize = emitted.ops.iter().map(|(_, n)| n).sum();
+        let control = emitted.ops.iter().find(|(f, _)| f == "control").map_or(0, |(_, n)| *n);
+        assert!(!out.to_string().contains("compile_error"), "{name} expands without errors");
+        println!("{name} | {} | {} | {total} | {control} | {:.1} ms", m.r(), m.kappa(), elapsed.as_secs_f64() * 1e3);
     }
 }

@@ -1,0 +1,140 @@
+//! The control loops a design file can name, and the Table-1 row they read.
+
+use super::*;
+
+/// One machine's row of Table 1: every column optional, the loop reads the ones it needs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Table1 {
+    /// Synchronous reactance x_d (p.u.).
+    pub x_d: Option<f64>,
+    /// Transient reactance x'_d (p.u.).
+    pub x_d_prime: Option<f64>,
+    /// Transformer reactance x_T (p.u.).
+    pub x_t: Option<f64>,
+    /// Mutual reactance x_ad (p.u.).
+    pub x_ad: Option<f64>,
+    /// Transient open-circuit time constant T'd0 (s).
+    pub t_d0: Option<f64>,
+    /// Inertia constant H (s).
+    pub h: Option<f64>,
+    /// Damping constant D (p.u.).
+    pub d: Option<f64>,
+    /// Turbine time constant T_m (s).
+    pub t_m: Option<f64>,
+    /// Governor time constant T_e (s).
+    pub t_e: Option<f64>,
+    /// Regulation constant R (p.u.).
+    pub r: Option<f64>,
+    /// Turbine gain K_m.
+    pub k_m: Option<f64>,
+    /// Governor gain K_e.
+    pub k_e: Option<f64>,
+    /// Excitation amplifier gain k_c.
+    pub k_c: Option<f64>,
+}
+
+impl Table1 {
+    /// `(column, value)` in Table 1 order.
+    pub fn columns(&self) -> [(&'static str, Option<f64>); 13] {
+        [
+            ("x_d", self.x_d),
+            ("x_d_prime", self.x_d_prime),
+            ("x_t", self.x_t),
+            ("x_ad", self.x_ad),
+            ("t_d0", self.t_d0),
+            ("h", self.h),
+            ("d", self.d),
+            ("t_m", self.t_m),
+            ("t_e", self.t_e),
+            ("r", self.r),
+            ("k_m", self.k_m),
+            ("k_e", self.k_e),
+            ("k_c", self.k_c),
+        ]
+    }
+}
+
+/// `value` or the missing column's name.
+pub(super) fn need(value: Option<f64>, column: &'static str) -> Result<f64, &'static str> {
+    value.ok_or(column)
+}
+
+/// A control loop a design file can name: a model declared with `backstepping!` and how its
+/// parameters and bounds come out of a file. Adding a loop: implement this, add a variant to
+/// [`ControlLoop`], [`DesignedLoop`] and the matches of this module.
+pub trait LoopModel: Model {
+    /// The loop's name in a design file (`control_loop = "…"`).
+    const NAME: &'static str;
+    const LOOP: ControlLoop;
+    /// The Table-1 columns [`LoopModel::params`] reads.
+    const COLUMNS: &'static [&'static str];
+    /// The model parameters of one machine, or the first missing column.
+    fn params(row: &Table1, omega0: f64) -> Result<Self::Params, &'static str>;
+    /// The bound coefficients by their DSL names (validated: present, one entry per machine).
+    fn bounds(coefficient: impl Fn(&str) -> Vec<f64>) -> Self::Bounds;
+}
+
+impl LoopModel for Excitation {
+    const NAME: &'static str = "excitation";
+    const LOOP: ControlLoop = ControlLoop::Excitation;
+    const COLUMNS: &'static [&'static str] = &["h", "d", "t_d0"];
+    fn params(row: &Table1, omega0: f64) -> Result<ExcitationParams, &'static str> {
+        Ok(ExcitationParams::new(
+            need(row.h, "h")?,
+            need(row.d, "d")?,
+            omega0,
+            need(row.t_d0, "t_d0")?,
+        ))
+    }
+    fn bounds(coefficient: impl Fn(&str) -> Vec<f64>) -> ExcitationBounds {
+        ExcitationBounds {
+            gamma1: coefficient("gamma1"),
+            gamma2: coefficient("gamma2"),
+        }
+    }
+}
+
+impl LoopModel for SteamValve {
+    const NAME: &'static str = "steam_valve";
+    const LOOP: ControlLoop = ControlLoop::SteamValve;
+    const COLUMNS: &'static [&'static str] = &["h", "d", "t_m", "k_m", "t_e", "r", "k_e"];
+    fn params(row: &Table1, omega0: f64) -> Result<SteamValveParams, &'static str> {
+        Ok(SteamValveParams {
+            h: need(row.h, "h")?,
+            damping: need(row.d, "d")?,
+            omega0,
+            t_m: need(row.t_m, "t_m")?,
+            k_m: need(row.k_m, "k_m")?,
+            t_e: need(row.t_e, "t_e")?,
+            r: need(row.r, "r")?,
+            k_e: need(row.k_e, "k_e")?,
+        })
+    }
+    fn bounds(coefficient: impl Fn(&str) -> Vec<f64>) -> SteamValveBounds {
+        SteamValveBounds {
+            g_sin: coefficient("g_sin"),
+        }
+    }
+}
+
+/// The loops a file may name.
+pub(super) const LOOPS: [(&str, ControlLoop); 2] = [
+    (Excitation::NAME, ControlLoop::Excitation),
+    (SteamValve::NAME, ControlLoop::SteamValve),
+];
+
+/// The name of a loop in a design file.
+pub fn loop_name(control_loop: ControlLoop) -> &'static str {
+    match control_loop {
+        ControlLoop::Excitation => Excitation::NAME,
+        ControlLoop::SteamValve => SteamValve::NAME,
+    }
+}
+
+/// The structure of a loop's model, fixed by its `backstepping!` declaration.
+pub fn loop_info(control_loop: ControlLoop) -> &'static ModelInfo {
+    match control_loop {
+        ControlLoop::Excitation => &Excitation::INFO,
+        ControlLoop::SteamValve => &SteamValve::INFO,
+    }
+}
