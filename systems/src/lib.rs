@@ -1,6 +1,7 @@
 //! Model instances of the pgdsl DSL and the multimachine power-system plant.
 
 pub mod cases;
+pub mod certificate;
 pub mod controllers;
 pub mod design_file;
 pub mod models;
