@@ -4,7 +4,6 @@
 //! plant's true interconnection obeys the declared bound (93); with the
 //! limits of Section 5 enabled, the instants where they bind are reported.
 
-use pgdsl::interconnect;
 use systems::cases::{LineReading, paper_case};
 use systems::certificate;
 use systems::design_file::PAPER_EXCITATION;
