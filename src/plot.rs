@@ -25,6 +25,9 @@ pub enum ControlSignal {
     FieldVoltage,
     /// Applied valve command `P_c` (steam-valve loop, Figs 5–6).
     ValveCommand,
+    /// Valve opening `X_e` (steam-valve loop): the actuator the command drives; readable
+    /// where a sampled command chatters between its limits.
+    ValvePosition,
 }
 
 /// One run of a figure: a label for the legend, its trace, and whether it is drawn dashed
@@ -56,32 +59,37 @@ pub struct PlotError {
 }
 
 struct Panel {
-    title: &'static str,
+    title: fn(ControlSignal) -> &'static str,
     y_label: &'static str,
     column: fn(&MachineTrace, ControlSignal) -> &[f64],
 }
 
 const PANELS: [Panel; 4] = [
     Panel {
-        title: "power angle",
+        title: |_| "power angle",
         y_label: "angle (degrees)",
         column: |m, _| &m.delta_deg,
     },
     Panel {
-        title: "relative speed",
+        title: |_| "relative speed",
         y_label: "relative speed (rad/s)",
         column: |m, _| &m.omega,
     },
     Panel {
-        title: "control input",
+        title: |c| match c {
+            ControlSignal::FieldVoltage => "control input: field voltage E_f",
+            ControlSignal::ValveCommand => "control input: valve command P_c",
+            ControlSignal::ValvePosition => "control input: valve opening X_e",
+        },
         y_label: "control input (p.u.)",
         column: |m, c| match c {
             ControlSignal::FieldVoltage => &m.e_f,
             ControlSignal::ValveCommand => &m.p_c,
+            ControlSignal::ValvePosition => &m.x_e,
         },
     },
     Panel {
-        title: "terminal voltage",
+        title: |_| "terminal voltage",
         y_label: "V_t (p.u.)",
         column: |m, _| &m.v_t,
     },
@@ -156,7 +164,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &Figure<'_>) 
     for (k, (area, panel)) in areas.iter().zip(&PANELS).enumerate() {
         let (lo, hi) = y_range(figure, panel);
         let mut chart = ChartBuilder::on(area)
-            .caption(panel.title, (FAMILY, 20))
+            .caption((panel.title)(figure.control), (FAMILY, 20))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(64)

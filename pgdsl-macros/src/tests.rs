@@ -124,7 +124,8 @@ fn growth_table(max_r: usize, nonlinear_chain: bool, sin_bound: bool) -> Vec<(us
     (1..=max_r)
         .map(|r| {
             let start = std::time::Instant::now();
-            let system: crate::ast::System = syn::parse2(growth_variant(r, nonlinear_chain, sin_bound)).expect("parses");
+            let system: crate::ast::System =
+                syn::parse2(growth_variant(r, nonlinear_chain, sin_bound)).expect("parses");
             let model = crate::check::check(system).expect("checks");
             let mut ir = crate::lower::lower(&model).expect("lowers");
             let syn = crate::synth::synthesize(&mut ir, model.weighting);
@@ -132,7 +133,11 @@ fn growth_table(max_r: usize, nonlinear_chain: bool, sin_bound: bool) -> Vec<(us
             let _ = pretty(&emitted.items);
             let ms = start.elapsed().as_secs_f64() * 1e3;
             let total: usize = emitted.ops.iter().map(|(_, n)| n).sum();
-            let control = emitted.ops.iter().find(|(f, _)| f == "control").map_or(0, |(_, n)| *n);
+            let control = emitted
+                .ops
+                .iter()
+                .find(|(f, _)| f == "control")
+                .map_or(0, |(_, n)| *n);
             (total, control, ms)
         })
         .collect()
@@ -142,7 +147,11 @@ fn print_growth(title: &str, rows: &[(usize, usize, f64)]) {
     println!("{title}");
     println!("r | emitted ops (all fns) | ops in control | ratio | expansion time");
     for (i, (total, control, ms)) in rows.iter().enumerate() {
-        let ratio = if i == 0 { String::new() } else { format!("{:.2}", *total as f64 / rows[i - 1].0 as f64) };
+        let ratio = if i == 0 {
+            String::new()
+        } else {
+            format!("{:.2}", *total as f64 / rows[i - 1].0 as f64)
+        };
         println!("{} | {total} | {control} | {ratio} | {ms:.1} ms", i + 1);
     }
 }
@@ -157,12 +166,18 @@ fn print_growth(title: &str, rows: &[(usize, usize, f64)]) {
 /// tables; `GROWTH_MAX_R=10` extends them.
 #[test]
 fn growth_is_polynomial_for_linear_chains() {
-    let max_r: usize = std::env::var("GROWTH_MAX_R").ok().and_then(|v| v.parse().ok()).unwrap_or(6);
+    let max_r: usize = std::env::var("GROWTH_MAX_R")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(6);
     let linear = growth_table(max_r, false, false);
     print_growth("linear lags, linear bound (linear φ)", &linear);
     let ratios: Vec<f64> = linear.windows(2).map(|w| w[1].0 as f64 / w[0].0 as f64).collect();
     for w in ratios.windows(2) {
-        assert!(w[1] < w[0], "the growth ratio must fall (polynomial growth): {ratios:?}");
+        assert!(
+            w[1] < w[0],
+            "the growth ratio must fall (polynomial growth): {ratios:?}"
+        );
     }
     // Local exponent ln(ratio)/ln((r+1)/r) well below that of r^4.
     let r = (max_r - 1) as f64;
@@ -188,8 +203,20 @@ fn model_expansion_report() {
         let syn = crate::synth::synthesize(&mut ir, m.weighting);
         let emitted = crate::emit::emit(&m, &mut ir, &syn);
         let total: usize = emitted.ops.iter().map(|(_, n)| n).sum();
-        let control = emitted.ops.iter().find(|(f, _)| f == "control").map_or(0, |(_, n)| *n);
-        assert!(!out.to_string().contains("compile_error"), "{name} expands without errors");
-        println!("{name} | {} | {} | {total} | {control} | {:.1} ms", m.r(), m.kappa(), elapsed.as_secs_f64() * 1e3);
+        let control = emitted
+            .ops
+            .iter()
+            .find(|(f, _)| f == "control")
+            .map_or(0, |(_, n)| *n);
+        assert!(
+            !out.to_string().contains("compile_error"),
+            "{name} expands without errors"
+        );
+        println!(
+            "{name} | {} | {} | {total} | {control} | {:.1} ms",
+            m.r(),
+            m.kappa(),
+            elapsed.as_secs_f64() * 1e3
+        );
     }
 }

@@ -1,7 +1,7 @@
 //! Tests of the Riccati solver: the paper's P matrices, random systems, error cases.
 use super::refine::residual_matrix;
-use crate::linalg::solve_lyapunov;
 use super::*;
+use crate::linalg::solve_lyapunov;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -150,6 +150,7 @@ pub fn simulate_from(
                 nonfinite: Cell::new(None),
                 sync: &mut sync,
                 trace: trace.as_mut(),
+                record_interval: options.record_interval,
                 valve_overshoot: false,
             };
             seg.record(t, &x);
@@ -221,6 +222,7 @@ pub fn simulate_from(
             nonfinite: Cell::new(None),
             sync: &mut sync,
             trace: Some(tr),
+            record_interval: 0.0,
             valve_overshoot: false,
         };
         seg.record(t, &x);

@@ -29,6 +29,10 @@ pub struct SimOptions {
     pub sync_loss_threshold_deg: f64,
     /// Record a trace (off for bisection searches that only need the verdict).
     pub record_trace: bool,
+    /// Smallest spacing (s) of the trace rows recorded at accepted steps; 0 records every
+    /// step. Segment starts are always recorded. For runs at microsecond steps (a stiff
+    /// continuous controller), so that the trace does not hold millions of rows.
+    pub record_interval: f64,
     /// Switching instants closer than this (s) are merged into one segment boundary.
     pub boundary_merge_tol: f64,
 }
@@ -44,6 +48,7 @@ impl Default for SimOptions {
             stiffness_check_interval: Some(1000),
             sync_loss_threshold_deg: 180.0,
             record_trace: true,
+            record_interval: 0.0,
             boundary_merge_tol: 1e-9,
         }
     }
@@ -71,6 +76,12 @@ impl SimOptions {
             return bad(
                 "sync_loss_threshold_deg",
                 format!("must be positive, got {}", self.sync_loss_threshold_deg),
+            );
+        }
+        if !(self.record_interval.is_finite() && self.record_interval >= 0.0) {
+            return bad(
+                "record_interval",
+                format!("must be ≥ 0, got {}", self.record_interval),
             );
         }
         if !(self.boundary_merge_tol.is_finite() && self.boundary_merge_tol >= 0.0) {

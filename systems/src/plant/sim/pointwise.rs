@@ -78,6 +78,7 @@ pub fn closed_loop_derivative(
         nonfinite: Cell::new(None),
         sync: &mut sync,
         trace: None,
+        record_interval: 0.0,
         valve_overshoot: false,
     };
     let ev = seg.evaluate(t, x, dx, true);

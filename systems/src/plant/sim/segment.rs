@@ -89,6 +89,8 @@ pub(crate) struct Segment<'a> {
     pub nonfinite: Cell<Option<NonFiniteRecord>>,
     pub sync: &'a mut SyncMonitor,
     pub trace: Option<&'a mut Trace>,
+    /// Smallest spacing of the rows recorded at accepted steps (`SimOptions::record_interval`).
+    pub record_interval: f64,
     /// Set by `solout` when a governed valve stepped past a stop: the segment stops there
     /// so the caller can put the valve back on its stop (the non-windup integrator) and
     /// restart.
@@ -257,7 +259,14 @@ impl System<f64, DVector<f64>> for &mut Segment<'_> {
             self.valve_overshoot = true;
             return true;
         }
-        self.record(t, y.as_slice());
+        let due = self
+            .trace
+            .as_deref()
+            .and_then(|tr| tr.t.last())
+            .is_none_or(|&last| t - last >= self.record_interval);
+        if due {
+            self.record(t, y.as_slice());
+        }
         self.sync.check(t, y.as_slice())
     }
 }
