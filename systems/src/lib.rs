@@ -1,5 +1,6 @@
 //! Model instances of the pgdsl DSL and the multimachine power-system plant.
 
+pub mod analysis;
 pub mod cases;
 pub mod certificate;
 pub mod controllers;

@@ -1,0 +1,1 @@
+//! Transient-stability analysis: critical clearing times and parameter sweeps.
