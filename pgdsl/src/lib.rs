@@ -10,6 +10,15 @@
 //!
 //! Equation numbers refer to Guo, Hill & Wang, *Nonlinear decentralized
 //! control of large-scale power systems*, Automatica 36 (2000) 1275–1289.
+//!
+//! # Example: declaring a model and checking its controller
+//!
+//! `examples/declare_a_model.rs` of the repository, verbatim (it is compiled and run as a
+//! doctest, so it cannot drift from the code):
+//!
+#![doc = "```rust"]
+#![doc = include_str!("../../examples/declare_a_model.rs")]
+#![doc = "```"]
 extern crate self as pgdsl;
 
 pub use pgdsl_macros::backstepping;
