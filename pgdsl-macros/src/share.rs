@@ -50,10 +50,6 @@ struct List {
     items: Vec<(Rational, Item)>,
 }
 
-/// Operand lists longer than this take part only through their first
-/// operands: pair counting is quadratic in a list's length.
-const MAX_LIST: usize = 96;
-
 /// The roots rewritten with shared pairs, and the map from old to new nodes
 /// (so that names given to old nodes carry over).
 pub fn share(arena: &mut Arena, roots: &[Id]) -> (Vec<Id>, HashMap<Id, Id>) {
@@ -115,29 +111,40 @@ pub fn share(arena: &mut Arena, roots: &[Id]) -> (Vec<Id>, HashMap<Id, Id>) {
         let affected: Vec<Id> = occurs[&key].iter().copied().collect();
         for lid in affected {
             let list = lists.get_mut(&lid).expect("listed");
-            let before = pairs_of(list, &cheap);
-            let ca = list.items.iter().find(|(_, it)| *it == a).map(|(c, _)| *c);
-            let (Some(ca), true) = (ca, list.items.iter().any(|(_, it)| *it == b)) else {
+            let Some(&(ca, _)) = list.items.iter().find(|(_, it)| *it == a) else {
                 continue;
             };
-            list.items.retain(|(_, it)| *it != a && *it != b);
-            list.items.push((ca, p));
-            let after = pairs_of(list, &cheap);
-            for k in before.difference(&after) {
-                if let Some(set) = occurs.get_mut(k) {
-                    set.remove(&lid);
-                    let n = set.len();
-                    if n >= 2 {
-                        queue.insert((Reverse(n), *k));
+            // Only the pairs that involve `a` or `b` change: they go, pairs with `p` come.
+            let (gone, others): (Vec<(Rational, Item)>, Vec<(Rational, Item)>) =
+                list.items.iter().partition(|(_, it)| *it == a || *it == b);
+            let mut removed: Vec<Key> = Vec::new();
+            for &x in &gone {
+                for &y in others.iter().chain(gone.iter().filter(|g| g.1 > x.1)) {
+                    if let Some(k) = key_of(list.op, x, y, &cheap) {
+                        removed.push(k);
                     }
                 }
             }
-            for k in after.difference(&before) {
-                let set = occurs.entry(*k).or_default();
+            let merged = (ca, p);
+            let added: Vec<Key> = others.iter().filter_map(|&y| key_of(list.op, merged, y, &cheap)).collect();
+            let mut items = others;
+            items.push(merged);
+            list.items = items;
+            for k in removed {
+                if let Some(set) = occurs.get_mut(&k) {
+                    set.remove(&lid);
+                    let n = set.len();
+                    if n >= 2 {
+                        queue.insert((Reverse(n), k));
+                    }
+                }
+            }
+            for k in added {
+                let set = occurs.entry(k).or_default();
                 set.insert(lid);
                 let n = set.len();
                 if n >= 2 {
-                    queue.insert((Reverse(n), *k));
+                    queue.insert((Reverse(n), k));
                 }
             }
         }
@@ -192,28 +199,31 @@ fn list_of(arena: &mut Arena, id: Id) -> List {
 }
 
 fn pairs_of(list: &List, cheap: &HashSet<Id>) -> BTreeSet<Key> {
-    let items = &list.items[..list.items.len().min(MAX_LIST)];
-    let is_cheap = |it: Item| matches!(it, Item::Node(id) if cheap.contains(&id));
+    let items = &list.items;
     let mut out = BTreeSet::new();
     for i in 0..items.len() {
         for j in i + 1..items.len() {
-            // `omega0 / h` reads better than a temporary for it, and saves one multiplication.
-            if list.op == Op::Product && is_cheap(items[i].1) && is_cheap(items[j].1) {
-                continue;
+            if let Some(k) = key_of(list.op, items[i], items[j], cheap) {
+                out.insert(k);
             }
-            let (x, y) = if items[i].1 <= items[j].1 {
-                (items[i], items[j])
-            } else {
-                (items[j], items[i])
-            };
-            let ratio = match list.op {
-                Op::Sum => y.0.div(x.0).unwrap_or(Rational::ONE),
-                Op::Product => Rational::ONE,
-            };
-            out.insert((x.1, y.1, ratio));
         }
     }
     out
+}
+
+/// The key of a pair of operands, ordered; `None` for a product of two cheap
+/// operands (`omega0 / h` reads better than a temporary for it).
+fn key_of(op: Op, x: (Rational, Item), y: (Rational, Item), cheap: &HashSet<Id>) -> Option<Key> {
+    let is_cheap = |it: Item| matches!(it, Item::Node(id) if cheap.contains(&id));
+    if op == Op::Product && is_cheap(x.1) && is_cheap(y.1) {
+        return None;
+    }
+    let (x, y) = if x.1 <= y.1 { (x, y) } else { (y, x) };
+    let ratio = match op {
+        Op::Sum => y.0.div(x.0).unwrap_or(Rational::ONE),
+        Op::Product => Rational::ONE,
+    };
+    Some((x.1, y.1, ratio))
 }
 
 fn rebuild(

@@ -370,20 +370,7 @@ impl Ctx<'_> {
     }
 
     /// A function: signature, the preamble that binds the symbols it uses, the body.
-    fn function(&mut self, spec: &FnSpec) -> (TokenStream, usize) {
-        let (roots, renamed) = crate::share::share(&mut self.ir.arena, &spec.roots);
-        let named: HashMap<Id, String> = self
-            .named
-            .iter()
-            .map(|(id, name)| (renamed.get(id).copied().unwrap_or(*id), name.clone()))
-            .collect();
-        let spec = &FnSpec {
-            name: spec.name.clone(),
-            docs: spec.docs.clone(),
-            receiver: spec.receiver,
-            ret: spec.ret,
-            roots,
-        };
+    fn function(&mut self, spec: &FnSpec, named: &HashMap<Id, String>) -> (TokenStream, usize) {
         let arena = &self.ir.arena;
         let n = self.n();
         let mut names = Names::new(self.user_names.iter().cloned());
@@ -544,7 +531,7 @@ impl Ctx<'_> {
                 (s, r)
             })
             .collect();
-        let body = Printer::new(arena, &locals, &rank, &named, names).body(&spec.roots);
+        let body = Printer::new(arena, &locals, &rank, named, names).body(&spec.roots);
         let stmts = &body.stmts;
         let roots = &body.roots;
         let (ret_ty, value) = match spec.ret {
@@ -612,10 +599,19 @@ impl Ctx<'_> {
     }
 
     fn items(&mut self) -> Emitted {
+        // Sharing (stage 5) runs per function: a pair is worth a node only if it
+        // occurs twice in the code that one function executes.
         let mut fns = Vec::new();
         let mut ops = Vec::new();
-        for spec in self.specs() {
-            let (ts, count) = self.function(&spec);
+        for mut spec in self.specs() {
+            let (roots, renamed) = crate::share::share(&mut self.ir.arena, &spec.roots);
+            spec.roots = roots;
+            let named: HashMap<Id, String> = self
+                .named
+                .iter()
+                .map(|(id, name)| (renamed.get(id).copied().unwrap_or(*id), name.clone()))
+                .collect();
+            let (ts, count) = self.function(&spec, &named);
             fns.push(ts);
             ops.push((spec.name.to_string(), count));
         }
