@@ -28,6 +28,9 @@ enum Item {
 /// A pair key: two operands and, for sums, the ratio of their coefficients.
 type Key = (Item, Item, Rational);
 
+/// A list entry: the coefficient (1 in products) and the operand.
+type Operand = (Rational, Item);
+
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Op {
     Sum,
@@ -47,7 +50,7 @@ struct Pair {
 struct List {
     op: Op,
     constant: Option<Id>,
-    items: Vec<(Rational, Item)>,
+    items: Vec<Operand>,
 }
 
 /// The roots rewritten with shared pairs, and the map from old to new nodes
@@ -115,7 +118,7 @@ pub fn share(arena: &mut Arena, roots: &[Id]) -> (Vec<Id>, HashMap<Id, Id>) {
                 continue;
             };
             // Only the pairs that involve `a` or `b` change: they go, pairs with `p` come.
-            let (gone, others): (Vec<(Rational, Item)>, Vec<(Rational, Item)>) =
+            let (gone, others): (Vec<Operand>, Vec<Operand>) =
                 list.items.iter().partition(|(_, it)| *it == a || *it == b);
             let mut removed: Vec<Key> = Vec::new();
             for &x in &gone {
@@ -126,7 +129,10 @@ pub fn share(arena: &mut Arena, roots: &[Id]) -> (Vec<Id>, HashMap<Id, Id>) {
                 }
             }
             let merged = (ca, p);
-            let added: Vec<Key> = others.iter().filter_map(|&y| key_of(list.op, merged, y, &cheap)).collect();
+            let added: Vec<Key> = others
+                .iter()
+                .filter_map(|&y| key_of(list.op, merged, y, &cheap))
+                .collect();
             let mut items = others;
             items.push(merged);
             list.items = items;
@@ -213,7 +219,7 @@ fn pairs_of(list: &List, cheap: &HashSet<Id>) -> BTreeSet<Key> {
 
 /// The key of a pair of operands, ordered; `None` for a product of two cheap
 /// operands (`omega0 / h` reads better than a temporary for it).
-fn key_of(op: Op, x: (Rational, Item), y: (Rational, Item), cheap: &HashSet<Id>) -> Option<Key> {
+fn key_of(op: Op, x: Operand, y: Operand, cheap: &HashSet<Id>) -> Option<Key> {
     let is_cheap = |it: Item| matches!(it, Item::Node(id) if cheap.contains(&id));
     if op == Op::Product && is_cheap(x.1) && is_cheap(y.1) {
         return None;
