@@ -1,15 +1,25 @@
 //! `pgdsl`: the command-line tool of the suite.
 //!
-//! `pgdsl design <file.toml> [--json]` designs the controllers a design file declares and
-//! reports P_i, φ_i', μ and the gains (see `pgdsl_suite::report`).
+//! - `pgdsl design <file.toml> [--json]` designs the controllers a design file declares and
+//!   reports P_i, φ_i', μ and the gains (see `pgdsl_suite::report`);
+//! - `pgdsl simulate <scenario.toml> [--out DIR] [--json] [--certificate]` runs a scenario
+//!   file's controllers on each reading of its faulted line: a CSV per run and a figure in the
+//!   layout of the paper's Figs 2–6 per reading, and (`--certificate`) the design's
+//!   dissipation certificate along the derived law's runs;
+//! - `pgdsl cct <scenario.toml> [--tol S] [--json]` the critical clearing time of the
+//!   scenario's fault for each reading and controller;
+//! - `pgdsl sweep <sweep.toml> [--threads N] [--out DIR] [--json]` a grid over two parameters
+//!   of the stability verdict or the CCT: CSV and a heat map per reading.
+//!
+//! `docs/analysis.md` describes the files and every output.
+
+mod cli;
 
 use std::io::{self, Write};
-use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand};
-use pgdsl_suite::report::DesignReport;
-use systems::design_file::{DesignFile, DesignFileError};
+use clap::{Parser, Subcommand};
+use cli::CliError;
 
 /// Robust decentralized backstepping control of power systems (Guo, Hill & Wang,
 /// Automatica 36 (2000)).
@@ -23,27 +33,13 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Design the controllers of a design file and report P_i, φ_i', μ and the gains.
-    Design(DesignArgs),
-}
-
-#[derive(Debug, Args)]
-struct DesignArgs {
-    /// The design file (TOML), e.g. data/design/paper_excitation.toml.
-    file: PathBuf,
-    /// Print one JSON object instead of the report.
-    #[arg(long)]
-    json: bool,
-}
-
-/// Everything a subcommand can fail with.
-#[derive(Debug, thiserror::Error)]
-enum CliError {
-    #[error(transparent)]
-    DesignFile(#[from] DesignFileError),
-    #[error("cannot encode the report as JSON: {0}")]
-    Json(#[from] serde_json::Error),
-    #[error("cannot write the output: {0}")]
-    Output(#[from] io::Error),
+    Design(cli::design::DesignArgs),
+    /// Simulate a scenario file: CSV traces and a figure (Figs 2–6 layout) per reading.
+    Simulate(cli::simulate::SimulateArgs),
+    /// Critical clearing time of a scenario's fault, per reading and controller.
+    Cct(cli::cct::CctArgs),
+    /// Sweep two parameters of a scenario: stability or CCT, CSV and heat maps.
+    Sweep(cli::sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -62,19 +58,11 @@ fn main() -> ExitCode {
 
 fn run(command: Command, out: &mut impl Write) -> Result<(), CliError> {
     match command {
-        Command::Design(args) => design(&args, out),
-    }
-}
-
-fn design(args: &DesignArgs, out: &mut impl Write) -> Result<(), CliError> {
-    let file = DesignFile::load(&args.file)?;
-    let report = DesignReport::new(&file)?;
-    if args.json {
-        serde_json::to_writer_pretty(&mut *out, &report)?;
-        writeln!(out)?;
-    } else {
-        write!(out, "{report}")?;
-    }
+        Command::Design(args) => cli::design::run(&args, out),
+        Command::Simulate(args) => cli::simulate::run(&args, out),
+        Command::Cct(args) => cli::cct::run(&args, out),
+        Command::Sweep(args) => cli::sweep::run(&args, out),
+    }?;
     out.flush()?;
     Ok(())
 }

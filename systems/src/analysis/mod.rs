@@ -1,1 +1,78 @@
-//! Transient-stability analysis: critical clearing times and parameter sweeps.
+//! Transient-stability analysis: runs of scenario files, critical clearing times, parameter
+//! sweeps and the certificate along trajectories.
+//!
+//! A *scenario file* is a case file (`crate::cases`): machines, network, limits, disturbance,
+//! fault sequence, and the optional `[controller]` and `[solver]` sections. The pieces:
+//!
+//! - [`run`]: the designs a scenario's derived law needs ([`Designs`]), one
+//!   [`MachineControl`](crate::plant::MachineControl) per machine for every
+//!   [`ControllerKind`](crate::cases::ControllerKind), and single runs ([`simulate_case`]);
+//! - [`cct`]: the critical clearing time by bisection on the fault duration, for any fault
+//!   (bus, or a fraction along a line) cleared by opening the line or by removing the fault,
+//!   with the rest of the sequence moved by a stated rule ([`Reclosing`]);
+//! - [`sweep`]: a grid over two parameters — fault location, fault duration, operating point,
+//!   network reactance scale, design constants — of the stability verdict or the CCT, in
+//!   parallel and deterministic;
+//! - [`certify`]: the dissipation certificate of [`crate::certificate`] along a run, summarised.
+//!
+//! Every error names the file, the key and the problem ([`AnalysisError`]).
+
+pub mod cct;
+pub mod certify;
+pub mod run;
+pub mod sweep;
+
+pub use cct::{
+    Cct, CctError, CctOptions, CctStatus, ClearAction, ClearingSequence, Probe, Reclosing, case_cct,
+    critical_clearing_time,
+};
+pub use certify::{CertificateSummary, MachineCertificateSummary, certify};
+pub use run::{Designs, Prepared, Run, controls, prepare, simulate_case};
+pub use sweep::{Cell, CellOutcome, Metric, Parameter, Sweep, SweepResult};
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+use crate::cases::CaseError;
+use crate::certificate::CertificateError;
+use crate::controllers::ControllerError;
+use crate::design_file::DesignFileError;
+use crate::plant::SimError;
+
+/// Why an analysis could not be run.
+#[derive(Debug, Error)]
+pub enum AnalysisError {
+    /// A bad scenario or sweep file (names the file, the key and the problem).
+    #[error(transparent)]
+    Case(#[from] CaseError),
+    /// A bad design file.
+    #[error(transparent)]
+    DesignFile(#[from] DesignFileError),
+    /// The design does not fit the scenario's machines.
+    #[error("{}: `controller.design` ({design}): {source}", file.display())]
+    Controller {
+        file: PathBuf,
+        design: String,
+        source: ControllerError,
+    },
+    /// A simulation failed (solver, non-finite value, …).
+    #[error("{}: {context}: {source}", file.display())]
+    Simulation {
+        file: PathBuf,
+        context: String,
+        source: SimError,
+    },
+    /// The certificate could not be evaluated along a trace.
+    #[error("{}: {context}: certificate: {source}", file.display())]
+    Certificate {
+        file: PathBuf,
+        context: String,
+        source: CertificateError,
+    },
+    /// A bad CCT setting (command-line flag or `[cct]` key).
+    #[error("CCT option `{option}`: {problem}")]
+    CctOption { option: &'static str, problem: String },
+    #[error("cannot start a pool of {threads} worker thread(s): {message}")]
+    ThreadPool { threads: usize, message: String },
+}

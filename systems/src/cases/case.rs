@@ -7,8 +7,10 @@ use std::path::{Path, PathBuf};
 use super::error::CaseError;
 use super::file::CaseFile;
 use super::load::Loader;
+use super::settings::ControllerSettings;
 use crate::plant::{
-    Disturbance, LineData, LineId, MachineData, Network, NetworkBuilder, Plant, Scenario, Setpoint,
+    Disturbance, EventAction, Fault, InitError, LineData, LineId, MachineData, MetricsOptions, Network,
+    NetworkBuilder, OperatingPoint, Plant, Scenario, Setpoint, SimOptions,
 };
 
 /// Which control loop a case studies.
@@ -50,13 +52,27 @@ pub enum FaultPlace {
     Bus { bus: String },
 }
 
+/// What ends the fault at `t_open`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Clearing {
+    /// The breakers open the faulted line (circuit); the de-energised fault extinguishes. It
+    /// may be reclosed at `t_reclose`. The default for a line fault.
+    OpenLine,
+    /// The fault extinguishes with every line in service (a bus fault, or a self-clearing
+    /// line fault).
+    RemoveFault,
+}
+
 /// The temporary fault sequence of Section 2.3.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FaultSequence {
     pub place: FaultPlace,
     pub t_on: f64,
+    /// The clearing instant: `t_open − t_on` is the fault duration.
     pub t_open: f64,
     pub t_reclose: Option<f64>,
+    pub clear_by: Clearing,
 }
 
 /// A validated case file.
@@ -79,6 +95,12 @@ pub struct Case {
     pub fault: Option<FaultSequence>,
     /// Readings the file asks to study (default: single).
     pub readings: Vec<LineReading>,
+    /// `[controller]`: the controllers a run compares and how their laws are evaluated.
+    pub controller: ControllerSettings,
+    /// `[solver]`: tolerances and the loss-of-synchronism threshold.
+    pub options: SimOptions,
+    /// `[solver]`: the settling band and window of the verdicts.
+    pub metrics: MetricsOptions,
 }
 
 /// A plant and scenario ready to initialize and simulate.
@@ -173,20 +195,25 @@ impl Case {
             .with_saturation(self.saturation);
         let mut scenario = Scenario::new(self.horizon).with_disturbance(self.disturbance.clone());
         if let Some(f) = &self.fault {
-            match (&f.place, faulted_circuit) {
-                (FaultPlace::Line { lambda, .. }, Some(circuit)) => {
+            match (&f.place, f.clear_by, faulted_circuit) {
+                (FaultPlace::Line { lambda, .. }, Clearing::OpenLine, Some(circuit)) => {
                     scenario.temporary_line_fault(circuit, *lambda, f.t_on, f.t_open, f.t_reclose);
                 }
-                (FaultPlace::Bus { bus }, _) => {
+                (FaultPlace::Line { lambda, .. }, Clearing::RemoveFault, Some(circuit)) => {
+                    let id = scenario.add_fault(Fault::on_line(circuit, *lambda));
+                    scenario.at(f.t_on, EventAction::FaultOn(id));
+                    scenario.at(f.t_open, EventAction::FaultOff(id));
+                }
+                (FaultPlace::Bus { bus }, _, _) => {
                     let id = plant
                         .network()
                         .bus_id(bus)
                         .ok_or_else(|| invalid("fault.bus", format!("bus `{bus}` does not exist")))?;
-                    let fid = scenario.add_fault(crate::plant::Fault::at_bus(id));
-                    scenario.at(f.t_on, crate::plant::EventAction::FaultOn(fid));
-                    scenario.at(f.t_open, crate::plant::EventAction::FaultOff(fid));
+                    let fid = scenario.add_fault(Fault::at_bus(id));
+                    scenario.at(f.t_on, EventAction::FaultOn(fid));
+                    scenario.at(f.t_open, EventAction::FaultOff(fid));
                 }
-                (FaultPlace::Line { line, .. }, None) => {
+                (FaultPlace::Line { line, .. }, _, None) => {
                     return Err(invalid("fault.line", format!("line `{line}` does not exist")));
                 }
             }
@@ -197,6 +224,48 @@ impl Case {
             setpoints: self.setpoints.clone(),
             reading,
             faulted_circuit,
+        })
+    }
+
+    /// The steady state of a study (plant.md §3), with errors that name this file and the
+    /// set-point keys: no steady state for the `(P_m, V_t)` set-points, or one that is not
+    /// admissible (e.g. a field voltage outside `limits.e_f`).
+    pub fn initialize(&self, study: &Study) -> Result<OperatingPoint, CaseError> {
+        study.plant.initialize(&study.setpoints).map_err(|e| {
+            let (key, problem) = match &e {
+                InitError::InvalidSetpoint { machine, problem } => {
+                    (format!("machines[{machine}]"), problem.clone())
+                }
+                InitError::Infeasible { machine, problem } => (
+                    format!("machines[{machine}]"),
+                    format!(
+                        "infeasible initialization of `{}` (p_m = {}, v_t = {}): {problem}",
+                        self.machines[*machine].name,
+                        self.setpoints[*machine].p_m,
+                        self.setpoints[*machine].v_t
+                    ),
+                ),
+                InitError::NoConvergence { .. }
+                | InitError::SingularJacobian { .. }
+                | InitError::SetpointCount { .. } => {
+                    let points: Vec<String> = self
+                        .machines
+                        .iter()
+                        .zip(&self.setpoints)
+                        .map(|(m, s)| format!("`{}` p_m = {}, v_t = {}", m.name, s.p_m, s.v_t))
+                        .collect();
+                    (
+                        "machines".to_string(),
+                        format!("infeasible initialization ({}): {e}", points.join("; ")),
+                    )
+                }
+                InitError::Network(n) => ("lines".to_string(), format!("infeasible initialization: {n}")),
+            };
+            CaseError::Invalid {
+                file: self.source.clone(),
+                key,
+                problem,
+            }
         })
     }
 }

@@ -23,6 +23,8 @@ pub(crate) struct CaseFile {
     pub machines: Vec<MachineFile>,
     pub disturbance: Option<DisturbanceFile>,
     pub fault: Option<FaultFile>,
+    pub controller: Option<ControllerFile>,
+    pub solver: Option<SolverFile>,
 }
 
 fn yes() -> bool {
@@ -128,6 +130,42 @@ pub(crate) struct FaultFile {
     pub t_on: f64,
     pub t_open: f64,
     pub t_reclose: Option<f64>,
+    /// `"open_line"` (breakers open the faulted line; the default for a line fault) or
+    /// `"remove_fault"` (the fault extinguishes; the only choice for a bus fault).
+    pub clear_by: Option<String>,
     #[serde(default)]
     pub readings: Vec<String>,
+}
+
+/// `[controller]`: the controllers a scenario runs and how their laws are evaluated.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ControllerFile {
+    /// `"derived"`, `"printed94"`, `"droop"`, `"open_loop"`, in run order.
+    pub run: Option<Vec<String>>,
+    /// `"continuous"` or `"sampled"` (with `period`).
+    pub evaluation: Option<String>,
+    pub period: Option<f64>,
+    /// Design file of the derived law, relative to the scenario file.
+    pub design: Option<String>,
+    /// `"exact"` or `"model_error"`.
+    pub parameter_check: Option<String>,
+}
+
+/// `[solver]`: tolerances of the integration and thresholds of the verdicts.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SolverFile {
+    /// `"dopri5"` or `"dop853"`.
+    pub method: Option<String>,
+    pub rtol: Option<f64>,
+    pub atol: Option<f64>,
+    pub max_step: Option<f64>,
+    pub max_steps_per_segment: Option<u32>,
+    /// Accepted steps between stiffness tests; 0 switches the test off.
+    pub stiffness_check_interval: Option<u32>,
+    pub sync_loss_threshold_deg: Option<f64>,
+    pub record_interval: Option<f64>,
+    pub settle_band_deg: Option<f64>,
+    pub settle_window: Option<f64>,
 }

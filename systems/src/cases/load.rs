@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use super::case::{Case, ControlLoop, FaultPlace, FaultSequence, LineReading};
+use super::case::{Case, Clearing, ControlLoop, FaultPlace, FaultSequence, LineReading};
 use super::error::CaseError;
 use super::file::{CaseFile, FaultFile, LimitsFile, MachineFile, OneOrMany};
 use crate::plant::{
@@ -17,7 +17,7 @@ pub(crate) struct Loader<'a> {
 }
 
 impl Loader<'_> {
-    fn invalid(&self, key: impl Into<String>, problem: impl Into<String>) -> CaseError {
+    pub(super) fn invalid(&self, key: impl Into<String>, problem: impl Into<String>) -> CaseError {
         CaseError::Invalid {
             file: self.file.to_path_buf(),
             key: key.into(),
@@ -25,7 +25,7 @@ impl Loader<'_> {
         }
     }
 
-    fn positive(&self, key: String, v: f64) -> Result<f64, CaseError> {
+    pub(super) fn positive(&self, key: String, v: f64) -> Result<f64, CaseError> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
@@ -107,6 +107,8 @@ impl Loader<'_> {
             None => (None, vec![LineReading::Single]),
             Some(fault) => self.fault(fault, &network)?,
         };
+        let controller = self.controller(f.controller.as_ref(), control_loop, machines.len())?;
+        let (options, metrics) = self.solver(f.solver.as_ref())?;
         Ok(Case {
             name: f.name,
             title: f.title,
@@ -122,6 +124,9 @@ impl Loader<'_> {
             disturbance,
             fault,
             readings,
+            controller,
+            options,
+            metrics,
         })
     }
 
@@ -291,7 +296,10 @@ impl Loader<'_> {
                 if !(lambda.is_finite() && (0.0..=1.0).contains(&lambda)) {
                     return Err(self.invalid("fault.lambda", format!("must lie in [0, 1], got {lambda}")));
                 }
-                let _ = id;
+                // λ = 0 or 1 puts the fault on an end bus, which must not be an infinite bus.
+                crate::plant::Fault::on_line(id, lambda)
+                    .validate(network)
+                    .map_err(|e| self.invalid("fault.lambda", e.to_string()))?;
                 FaultPlace::Line {
                     line: line.clone(),
                     lambda,
@@ -304,9 +312,12 @@ impl Loader<'_> {
                 if f.lambda.is_some() {
                     return Err(self.invalid("fault.lambda", "a bus fault takes no lambda"));
                 }
-                if network.bus_id(bus).is_none() {
+                let Some(id) = network.bus_id(bus) else {
                     return Err(self.invalid("fault.bus", format!("bus `{bus}` does not exist")));
-                }
+                };
+                crate::plant::Fault::at_bus(id)
+                    .validate(network)
+                    .map_err(|e| self.invalid("fault.bus", e.to_string()))?;
                 FaultPlace::Bus { bus: bus.clone() }
             }
             _ => {
@@ -327,6 +338,29 @@ impl Loader<'_> {
             && !(t.is_finite() && t > f.t_open)
         {
             return Err(self.invalid("fault.t_reclose", format!("must come after t_open, got {t}")));
+        }
+        let clear_by = match (f.clear_by.as_deref(), &place) {
+            (None | Some("open_line"), FaultPlace::Line { .. }) => Clearing::OpenLine,
+            (None | Some("remove_fault"), FaultPlace::Bus { .. }) => Clearing::RemoveFault,
+            (Some("remove_fault"), FaultPlace::Line { .. }) => Clearing::RemoveFault,
+            (Some("open_line"), FaultPlace::Bus { .. }) => {
+                return Err(self.invalid(
+                    "fault.clear_by",
+                    "a bus fault has no line to open: it is cleared by \"remove_fault\"",
+                ));
+            }
+            (Some(other), _) => {
+                return Err(self.invalid(
+                    "fault.clear_by",
+                    format!("expected \"open_line\" or \"remove_fault\", got \"{other}\""),
+                ));
+            }
+        };
+        if clear_by == Clearing::RemoveFault && f.t_reclose.is_some() {
+            return Err(self.invalid(
+                "fault.t_reclose",
+                "nothing is reclosed when the fault is removed without opening a line",
+            ));
         }
         let mut readings = Vec::new();
         for (k, r) in f.readings.iter().enumerate() {
@@ -356,6 +390,7 @@ impl Loader<'_> {
                 t_on: f.t_on,
                 t_open: f.t_open,
                 t_reclose: f.t_reclose,
+                clear_by,
             }),
             readings,
         ))

@@ -1,15 +1,24 @@
 //! The paper's test cases 1–5 (Section 5) as data: a typed loader for the TOML files in
 //! `data/cases/`, and the conversion of a case into a [`Plant`](crate::plant::Plant) and a
 //! [`Scenario`](crate::plant::Scenario) for either reading of the faulted line.
+//!
+//! A case file is a *scenario file*: besides machines, network, limits, disturbance and
+//! fault it may carry `[controller]` (the controllers to run — `derived`, `printed94`,
+//! `droop`, `open_loop` — their evaluation, continuous or sampled, and the design file) and
+//! `[solver]` (tolerances, loss-of-synchronism threshold, settling band); see
+//! [`ControllerSettings`] and `docs/analysis.md`.
 
 mod case;
 mod error;
 mod file;
 mod load;
 pub mod paper;
+mod settings;
 
-pub use case::{Case, ControlLoop, FaultPlace, FaultSequence, LineReading, Study};
+pub use case::{Case, Clearing, ControlLoop, FaultPlace, FaultSequence, LineReading, Study};
 pub use error::CaseError;
+pub(crate) use settings::resolve;
+pub use settings::{ControllerKind, ControllerSettings};
 
 use std::path::PathBuf;
 

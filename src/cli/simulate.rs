@@ -1,0 +1,318 @@
+//! `pgdsl simulate <scenario.toml> [--out DIR] [--json] [--certificate] [--controller NAME]...`:
+//! every controller of the scenario on every reading of its faulted line; a CSV per run
+//! (`<name>_<reading>_<controller>.csv`) and a figure per reading (`<name>_<reading>.png`,
+//! `.svg`) in the layout of the paper's Figs 2–6, the open loop dashed.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::Args;
+use pgdsl_suite::plot::{ControlSignal, Figure, FigureRun, write_figure};
+use serde::Serialize;
+use systems::analysis::{CertificateSummary, Designs, Run, certify, prepare, simulate_case};
+use systems::cases::{Case, ControlLoop, ControllerKind, LineReading};
+use systems::plant::{LossOfSynchronism, MachineMetrics};
+
+use super::{CliError, controller_kinds, label, output_dir, per_machine, write_file};
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The scenario file (a case file, e.g. data/cases/case3.toml).
+    scenario: PathBuf,
+    /// Output directory of the CSV traces and figures.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Print one JSON object instead of the tables.
+    #[arg(long)]
+    json: bool,
+    /// Check the design's dissipation certificate along every run of the derived law.
+    #[arg(long)]
+    certificate: bool,
+    /// Run this controller (derived, printed94, droop, open_loop) instead of the scenario's
+    /// `[controller] run`; repeatable.
+    #[arg(long = "controller")]
+    controllers: Vec<String>,
+}
+
+#[derive(Serialize)]
+struct MachineReport<'a> {
+    name: &'a str,
+    delta0_deg: f64,
+    #[serde(flatten)]
+    metrics: &'a MachineMetrics,
+}
+
+#[derive(Serialize)]
+struct RunReport<'a> {
+    reading: LineReading,
+    controller: ControllerKind,
+    label: String,
+    stable: bool,
+    settled: bool,
+    lost_synchronism: Option<LossOfSynchronism>,
+    settling_time_s: Option<f64>,
+    t_final_s: f64,
+    wall_time_s: f64,
+    csv: PathBuf,
+    machines: Vec<MachineReport<'a>>,
+    certificate: Option<&'a CertificateSummary>,
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    scenario: &'a PathBuf,
+    name: &'a str,
+    title: &'a str,
+    control_loop: ControlLoop,
+    horizon_s: f64,
+    runs: Vec<RunReport<'a>>,
+    figures: Vec<PathBuf>,
+}
+
+struct Done {
+    run: Run,
+    delta0_deg: Vec<f64>,
+    csv: PathBuf,
+    certificate: Option<CertificateSummary>,
+}
+
+pub fn run(args: &SimulateArgs, out: &mut impl Write) -> Result<(), CliError> {
+    let case = Case::load(&args.scenario)?;
+    let kinds = controller_kinds(&case, &args.controllers)?;
+    let designs = Designs::load(&case, &kinds)?;
+    output_dir(&args.out)?;
+    let mut done = Vec::new();
+    let mut figures = Vec::new();
+    for &reading in &case.readings {
+        let prepared = prepare(&case, reading)?;
+        let first = done.len();
+        for &kind in &kinds {
+            let run = simulate_case(&case, &prepared, kind, &designs, true)?;
+            let csv = args
+                .out
+                .join(format!("{}_{}_{}.csv", case.name, reading.name(), kind.name()));
+            write_file(&csv, |w| run.result.trace.write_csv(w))?;
+            let certificate = if args.certificate {
+                certify(&case, &prepared, &designs, &run)?
+            } else {
+                None
+            };
+            let delta0_deg = prepared
+                .op
+                .machines
+                .iter()
+                .map(|m| m.delta0.to_degrees())
+                .collect();
+            done.push(Done {
+                run,
+                delta0_deg,
+                csv,
+                certificate,
+            });
+        }
+        let labels: Vec<String> = done[first..]
+            .iter()
+            .map(|d| label(&case, d.run.controller))
+            .collect();
+        let fig = Figure {
+            title: format!("{} — faulted line {}", case.title, reading.name()),
+            horizon: case.horizon,
+            control: match case.control_loop {
+                ControlLoop::Excitation => ControlSignal::FieldVoltage,
+                ControlLoop::SteamValve => ControlSignal::ValvePosition,
+            },
+            runs: done[first..]
+                .iter()
+                .zip(&labels)
+                .map(|(d, label)| FigureRun {
+                    label,
+                    trace: &d.run.result.trace,
+                    dashed: d.run.controller == ControllerKind::OpenLoop,
+                })
+                .collect(),
+        };
+        let stem = args.out.join(format!("{}_{}", case.name, reading.name()));
+        figures.extend(write_figure(&fig, &stem)?);
+    }
+    if args.json {
+        let report = Report {
+            scenario: &case.source,
+            name: &case.name,
+            title: &case.title,
+            control_loop: case.control_loop,
+            horizon_s: case.horizon,
+            runs: done.iter().map(|d| run_report(&case, d)).collect(),
+            figures,
+        };
+        serde_json::to_writer_pretty(&mut *out, &report)?;
+        writeln!(out)?;
+        return Ok(());
+    }
+    table(out, &case, &done)?;
+    if args.certificate {
+        certificate_table(out, &done)?;
+    }
+    writeln!(out, "wrote {} CSV file(s) and {}", done.len(), {
+        let names: Vec<String> = figures.iter().map(|p| p.display().to_string()).collect();
+        names.join(", ")
+    })?;
+    Ok(())
+}
+
+fn run_report<'a>(case: &'a Case, d: &'a Done) -> RunReport<'a> {
+    let m = &d.run.metrics;
+    RunReport {
+        reading: d.run.reading,
+        controller: d.run.controller,
+        label: label(case, d.run.controller),
+        stable: m.stable,
+        settled: m.settled,
+        lost_synchronism: m.lost_synchronism,
+        settling_time_s: m.settling_time.filter(|_| m.settled),
+        t_final_s: m.t_final,
+        wall_time_s: d.run.wall_time_s,
+        csv: d.csv.clone(),
+        machines: case
+            .machines
+            .iter()
+            .zip(&m.machines)
+            .zip(&d.delta0_deg)
+            .map(|((data, metrics), &delta0_deg)| MachineReport {
+                name: &data.name,
+                delta0_deg,
+                metrics,
+            })
+            .collect(),
+        certificate: d.certificate.as_ref(),
+    }
+}
+
+fn verdict(run: &Run) -> String {
+    let m = &run.metrics;
+    match &m.lost_synchronism {
+        Some(l) => format!("lost g{} {:.3}s", l.machine + 1, l.t),
+        None if m.settled => "held, settled".into(),
+        None => "held, unsettled".into(),
+    }
+}
+
+fn table(out: &mut impl Write, case: &Case, done: &[Done]) -> Result<(), CliError> {
+    writeln!(out, "{} ({})", case.title, case.source.display())?;
+    writeln!(
+        out,
+        "{:<8} {:<10} {:<16} {:>14} {:>13} {:>13} {:>9} {:>11} {:>8}",
+        "reading",
+        "controller",
+        "verdict",
+        "delta0 deg",
+        "max|dd| deg",
+        "max|w| rad/s",
+        "settle s",
+        "lim s",
+        "wall ms"
+    )?;
+    for d in done {
+        let m = &d.run.metrics;
+        let lim: Vec<f64> = m
+            .machines
+            .iter()
+            .map(|x| match case.control_loop {
+                ControlLoop::Excitation => x.time_on_field_limit,
+                ControlLoop::SteamValve => x.time_on_valve_position_limit,
+            })
+            .collect();
+        writeln!(
+            out,
+            "{:<8} {:<10} {:<16} {:>14} {:>13} {:>13} {:>9} {:>11} {:>8.1}",
+            d.run.reading.name(),
+            d.run.controller.name(),
+            verdict(&d.run),
+            per_machine(d.delta0_deg.iter().copied(), 2),
+            per_machine(m.machines.iter().map(|x| x.max_abs_delta_dev_deg), 1),
+            per_machine(m.machines.iter().map(|x| x.max_abs_omega), 2),
+            m.settling_time
+                .filter(|_| m.settled)
+                .map_or("-".into(), |s| format!("{s:.2}")),
+            per_machine(lim, 2),
+            d.run.wall_time_s * 1e3
+        )?;
+    }
+    writeln!(
+        out,
+        "dd = delta - delta0; a/b = machine 1/machine 2; held = no |dd| > {} deg within the horizon; lim s: time on the input limit",
+        case.options.sync_loss_threshold_deg
+    )?;
+    Ok(())
+}
+
+/// `0.152 s in 3: [0.100, 0.251], …` (at most three intervals).
+fn intervals(total: f64, list: &[systems::certificate::Interval]) -> String {
+    if list.is_empty() {
+        return "never".into();
+    }
+    let shown: Vec<String> = list
+        .iter()
+        .take(3)
+        .map(|i| format!("[{:.3}, {:.3}]", i.start, i.end))
+        .collect();
+    let more = if list.len() > 3 { ", …" } else { "" };
+    format!("{total:.3} s in {}: {}{more}", list.len(), shown.join(", "))
+}
+
+fn certificate_table(out: &mut impl Write, done: &[Done]) -> Result<(), CliError> {
+    writeln!(out)?;
+    writeln!(
+        out,
+        "certificate of the derived law along each run: slack = (bound - dW/dt)/scale of (50)/(83), >= 0 where it holds;"
+    )?;
+    writeln!(
+        out,
+        "'assumed' = the declared interconnection bound holds and no input limit binds"
+    )?;
+    for d in done {
+        let Some(c) = &d.certificate else { continue };
+        writeln!(
+            out,
+            "{} {}: holds where assumed: {}",
+            d.run.reading.name(),
+            d.run.controller.name(),
+            if c.holds_where_assumed { "yes" } else { "NO" }
+        )?;
+        for m in &c.machines {
+            writeln!(
+                out,
+                "  {:<6} {} samples; worst slack where assumed {} ({} violation(s)); overall {:.3e} ({} violation(s))",
+                m.name,
+                m.samples,
+                m.worst_slack
+                    .map_or("- (never assumed)".into(), |s| format!("{s:.3e}")),
+                m.violations,
+                m.worst_slack_all,
+                m.violations_all
+            )?;
+            writeln!(
+                out,
+                "         bound exceeded: {}",
+                intervals(m.bound_exceeded_s, &m.bound_exceeded)
+            )?;
+            writeln!(
+                out,
+                "         limits bind:    {}",
+                intervals(m.limits_binding_s, &m.limits_binding)
+            )?;
+        }
+        let l2 = &c.l2;
+        writeln!(
+            out,
+            "  L2: (int|y|^2 {:.3e} - W(0) term {:.3e}) / int|d|^2 {:.3e} = ratio {:.3e} beside mu = {:.3e} (L2 level; paper's (60): {:.4} = {:.3}/(2 pi))",
+            l2.output_energy,
+            l2.initial_term,
+            l2.disturbance_energy,
+            l2.ratio,
+            l2.mu,
+            c.mu_paper,
+            c.mu_paper * 2.0 * std::f64::consts::PI
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,207 @@
+//! `pgdsl sweep <sweep.toml> [--threads N] [--out DIR] [--json]`: the grid of a sweep file,
+//! in parallel, with a progress bar on a terminal; `<name>.csv` and a heat map per reading
+//! (`<name>_<reading>.png`, the controllers side by side).
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use pgdsl_suite::plot::{HeatMap, HeatPanel, HeatScale, write_heat_map};
+use serde::Serialize;
+use systems::analysis::{CctStatus, CellOutcome, Metric, Sweep, SweepResult};
+
+use super::{CliError, output_dir, write_file};
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The sweep file (TOML), e.g. data/sweeps/case3_lambda_pm.toml.
+    file: PathBuf,
+    /// Worker threads (default: one per core). The results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Output directory of the CSV and the heat maps.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Print one JSON object (every cell) instead of the summary.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    #[serde(flatten)]
+    result: &'a SweepResult,
+    csv: PathBuf,
+    figures: Vec<PathBuf>,
+    threads: usize,
+    wall_time_s: f64,
+}
+
+pub fn run(args: &SweepArgs, out: &mut impl Write) -> Result<(), CliError> {
+    if args.threads == Some(0) {
+        return Err(CliError::Usage("--threads: must be at least 1".into()));
+    }
+    let sweep = Sweep::load(&args.file)?;
+    output_dir(&args.out)?;
+    let bar = ProgressBar::new(sweep.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} cells, {elapsed} elapsed, ~{eta} left")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(sweep.name.clone());
+    let started = Instant::now();
+    let result = sweep.run(args.threads, &|| bar.inc(1))?;
+    let wall_time_s = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let threads = args.threads.unwrap_or_else(rayon_threads);
+    let csv = write_file(&args.out.join(format!("{}.csv", result.name)), |w| {
+        result.write_csv(w)
+    })?;
+    let mut figures = Vec::new();
+    for &reading in &result.readings {
+        let panels = result
+            .controllers
+            .iter()
+            .map(|&c| HeatPanel {
+                title: format!("{} ({})", super::label(&sweep.case, c), reading.name()),
+                values: result.panel(reading, c),
+            })
+            .collect();
+        let scale = match (result.metric, result.cct) {
+            (Metric::Cct, Some(cct)) => {
+                // The colour range: 0 to the largest CCT of the figure (the search's upper end
+                // when some cell reached it).
+                let top = result
+                    .cells
+                    .iter()
+                    .filter(|c| c.reading == reading)
+                    .filter_map(|c| c.value())
+                    .fold(0.0, f64::max);
+                HeatScale::Continuous {
+                    label: "critical clearing time (s)".into(),
+                    min: 0.0,
+                    max: if top > 0.0 { top.min(cct.upper) } else { cct.upper },
+                    saturated_at: Some(cct.upper),
+                }
+            }
+            _ => HeatScale::Verdict,
+        };
+        let map = HeatMap {
+            title: result.title.clone(),
+            x_label: result.x.label.clone(),
+            y_label: result.y.label.clone(),
+            x: &result.x.values,
+            y: &result.y.values,
+            scale,
+            panels,
+        };
+        let path = args.out.join(format!("{}_{}.png", result.name, reading.name()));
+        figures.push(write_heat_map(&map, &path)?);
+    }
+    if args.json {
+        let report = Report {
+            result: &result,
+            csv,
+            figures,
+            threads,
+            wall_time_s,
+        };
+        serde_json::to_writer_pretty(&mut *out, &report)?;
+        writeln!(out)?;
+        return Ok(());
+    }
+    summary(out, &result)?;
+    let names: Vec<String> = figures.iter().map(|p| p.display().to_string()).collect();
+    writeln!(
+        out,
+        "{} cells in {wall_time_s:.2} s on {threads} thread(s); wrote {} and {}",
+        result.cells.len(),
+        csv.display(),
+        names.join(", ")
+    )?;
+    Ok(())
+}
+
+/// The size of rayon's default pool (one thread per core).
+fn rayon_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+fn summary(out: &mut impl Write, r: &SweepResult) -> Result<(), CliError> {
+    writeln!(
+        out,
+        "{}: {} over {} ({} values) × {} ({} values)",
+        r.title,
+        match r.metric {
+            Metric::Stable => "stability",
+            Metric::Cct => "critical clearing time",
+        },
+        r.x.name,
+        r.x.values.len(),
+        r.y.name,
+        r.y.values.len()
+    )?;
+    for &reading in &r.readings {
+        for &controller in &r.controllers {
+            let cells: Vec<_> = r
+                .cells
+                .iter()
+                .filter(|c| c.reading == reading && c.controller == controller)
+                .collect();
+            let failed = cells
+                .iter()
+                .filter(|c| matches!(c.outcome, CellOutcome::Failed { .. }))
+                .count();
+            let line = match r.metric {
+                Metric::Stable => {
+                    let stable = cells
+                        .iter()
+                        .filter(|c| matches!(c.outcome, CellOutcome::Stable { stable: true, .. }))
+                        .count();
+                    format!("{stable}/{} stable", cells.len())
+                }
+                Metric::Cct => {
+                    let ccts: Vec<_> = cells
+                        .iter()
+                        .filter_map(|c| match &c.outcome {
+                            CellOutcome::Cct(k) => Some(k),
+                            _ => None,
+                        })
+                        .collect();
+                    let found: Vec<f64> = ccts
+                        .iter()
+                        .filter(|k| k.status == CctStatus::Found)
+                        .filter_map(|k| k.cct)
+                        .collect();
+                    let (lo, hi) = found
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                            (a.min(v), b.max(v))
+                        });
+                    let count = |s: CctStatus| ccts.iter().filter(|k| k.status == s).count();
+                    let non_monotonic = ccts.iter().filter(|k| k.non_monotonic).count();
+                    let range = if found.is_empty() {
+                        "no CCT found".to_string()
+                    } else {
+                        format!("CCT {lo:.3}–{hi:.3} s in {} cells", found.len())
+                    };
+                    format!(
+                        "{range}, {} at the upper end, {} unstable without fault, {non_monotonic} non-monotonic",
+                        count(CctStatus::AtLeastUpper),
+                        count(CctStatus::UnstableWithoutFault)
+                    )
+                }
+            };
+            writeln!(
+                out,
+                "  {:<7} {:<10} {line}, {failed} failed",
+                reading.name(),
+                controller.name()
+            )?;
+        }
+    }
+    Ok(())
+}

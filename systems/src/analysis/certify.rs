@@ -1,0 +1,111 @@
+//! The design's certificate along a run of a scenario ([`crate::certificate`]), summarised for
+//! reports: per machine the worst dissipation slack where the assumptions hold, the intervals
+//! where the declared interconnection bound is exceeded or an input limit binds, and the
+//! empirical L2 ratio beside μ.
+
+use serde::Serialize;
+
+use super::AnalysisError;
+use super::run::{Designs, Prepared, Run, context};
+use crate::cases::{Case, ControlLoop, ControllerKind};
+use crate::certificate::{self, Certificate, Interval, L2Estimate};
+
+/// One machine's certificate.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MachineCertificateSummary {
+    pub name: String,
+    /// Recorded instants checked.
+    pub samples: usize,
+    /// Smallest relative slack `(bound − W')/scale` where every assumption holds (≥ 0 up to
+    /// rounding when the certificate holds); `None` if no instant satisfies them.
+    pub worst_slack: Option<f64>,
+    /// Instants where the assumptions hold and the inequality fails.
+    pub violations: usize,
+    /// Smallest relative slack over all instants, assumptions or not.
+    pub worst_slack_all: f64,
+    /// Instants where the inequality fails, whatever the assumptions.
+    pub violations_all: usize,
+    /// Where the plant's true interconnection exceeds the declared bound ((93) / (101)).
+    pub bound_exceeded: Vec<Interval>,
+    /// Their total length (s).
+    pub bound_exceeded_s: f64,
+    /// Where an input limit binds (field voltage, valve position, rate or command).
+    pub limits_binding: Vec<Interval>,
+    pub limits_binding_s: f64,
+}
+
+/// The certificate of one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CertificateSummary {
+    /// The inequality held at every instant where its assumptions held.
+    pub holds_where_assumed: bool,
+    pub machines: Vec<MachineCertificateSummary>,
+    /// The empirical ratio `(∫|y|² − W(0) term)/∫|d|²` beside the design's μ (L2 convention).
+    pub l2: L2Estimate,
+    /// μ in the paper's convention (60), for comparison with its printed levels.
+    pub mu_paper: f64,
+}
+
+fn total(intervals: &[Interval]) -> f64 {
+    intervals.iter().map(|i| i.end - i.start).sum()
+}
+
+impl CertificateSummary {
+    fn new(case: &Case, c: Certificate, mu_paper: f64) -> Self {
+        Self {
+            holds_where_assumed: c.holds_where_assumed(),
+            machines: c
+                .machines
+                .into_iter()
+                .zip(&case.machines)
+                .map(|(m, data)| MachineCertificateSummary {
+                    name: data.name.clone(),
+                    samples: m.samples,
+                    worst_slack: m.worst_slack.is_finite().then_some(m.worst_slack),
+                    violations: m.violations,
+                    worst_slack_all: m.worst_slack_all,
+                    violations_all: m.violations_all,
+                    bound_exceeded_s: total(&m.bound_exceeded),
+                    bound_exceeded: m.bound_exceeded,
+                    limits_binding_s: total(&m.limits_binding),
+                    limits_binding: m.limits_binding,
+                })
+                .collect(),
+            l2: c.l2,
+            mu_paper,
+        }
+    }
+}
+
+/// The certificate along `run` (recorded with a trace); `None` unless the run used the derived
+/// law (only a generated controller carries a certificate).
+pub fn certify(
+    case: &Case,
+    prepared: &Prepared,
+    designs: &Designs,
+    run: &Run,
+) -> Result<Option<CertificateSummary>, AnalysisError> {
+    if run.controller != ControllerKind::Derived {
+        return Ok(None);
+    }
+    let (plant, op) = (&prepared.study.plant, &prepared.op);
+    let trace = &run.result.trace;
+    let disturbance = &prepared.study.scenario.disturbance;
+    let fail = |source| AnalysisError::Certificate {
+        file: case.source.clone(),
+        context: context(run.reading, run.controller),
+        source,
+    };
+    let (cert, mu_paper) = match (case.control_loop, &designs.excitation, &designs.steam_valve) {
+        (ControlLoop::Excitation, Some(d), _) => (
+            certificate::excitation(plant, op, d, trace, disturbance).map_err(fail)?,
+            d.solution.mu.paper,
+        ),
+        (ControlLoop::SteamValve, _, Some(d)) => (
+            certificate::steam_valve(plant, op, d, trace, disturbance).map_err(fail)?,
+            d.solution.mu.paper,
+        ),
+        _ => return Ok(None),
+    };
+    Ok(Some(CertificateSummary::new(case, cert, mu_paper)))
+}

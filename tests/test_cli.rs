@@ -1,0 +1,212 @@
+//! Smoke tests of the `pgdsl` binary: every subcommand on shipped files, the files it writes,
+//! its JSON, and its errors (non-zero exit, the file and key named, no panic).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn pgdsl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pgdsl"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let o = pgdsl(args);
+    let (out, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert!(o.status.success(), "pgdsl {args:?} failed:\n{err}\n{out}");
+    out.into_owned()
+}
+
+fn json(args: &[&str]) -> Value {
+    serde_json::from_str(&ok(args)).expect("valid JSON")
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn design_prints_its_report() {
+    let v = json(&["design", "data/design/paper_excitation.toml", "--json"]);
+    assert!(v.is_object());
+}
+
+#[test]
+fn simulate_writes_the_traces_and_the_figure() {
+    let dir = scratch("simulate");
+    let v = json(&[
+        "simulate",
+        "data/scenarios/smib_classical.toml",
+        "--out",
+        s(&dir),
+        "--json",
+    ]);
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 1);
+    assert_eq!(runs[0]["controller"], "open_loop");
+    // 0.15 s is inside the equal-area critical clearing time (tests/test_cct.rs).
+    assert_eq!(runs[0]["stable"], true);
+    let csv = PathBuf::from(runs[0]["csv"].as_str().unwrap());
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("t,delta_deg_1,omega_1,"), "{}", &text[..40]);
+    for f in v["figures"].as_array().unwrap() {
+        let f = Path::new(f.as_str().unwrap());
+        assert!(std::fs::metadata(f).unwrap().len() > 1000, "{}", f.display());
+    }
+    assert!(dir.join("smib_classical_single.png").is_file());
+    assert!(dir.join("smib_classical_single.svg").is_file());
+}
+
+#[test]
+fn simulate_reports_the_certificate() {
+    let dir = scratch("certificate");
+    let out = ok(&[
+        "simulate",
+        "data/cases/case2.toml",
+        "--out",
+        s(&dir),
+        "--certificate",
+        "--controller",
+        "derived",
+        "--controller",
+        "open_loop",
+    ]);
+    println!("{out}");
+    assert!(out.contains("single   derived    held"), "{out}");
+    assert!(out.contains("holds where assumed: yes"), "{out}");
+    assert!(out.contains("worst slack where assumed"), "{out}");
+    assert!(out.contains("L2: "), "{out}");
+    // The open loop has no certificate: one block per reading of the derived law.
+    assert_eq!(out.matches("holds where assumed").count(), 2);
+    assert!(dir.join("case2_double_open_loop.csv").is_file());
+    let v = json(&[
+        "simulate",
+        "data/cases/case2.toml",
+        "--out",
+        s(&dir),
+        "--certificate",
+        "--json",
+    ]);
+    let runs = v["runs"].as_array().unwrap();
+    assert!(
+        runs.iter()
+            .filter(|r| r["controller"] == "derived")
+            .all(|r| r["certificate"]["l2"]["mu"].is_number())
+    );
+    assert!(
+        runs.iter()
+            .filter(|r| r["controller"] != "derived")
+            .all(|r| r["certificate"].is_null())
+    );
+}
+
+#[test]
+fn cct_brackets_the_critical_clearing_time() {
+    let v = json(&[
+        "cct",
+        "data/scenarios/smib_classical.toml",
+        "--tol",
+        "0.002",
+        "--json",
+    ]);
+    let row = &v["rows"][0];
+    assert_eq!(row["status"], "found");
+    let (lo, hi) = (
+        row["cct"].as_f64().unwrap(),
+        row["unstable_from"].as_f64().unwrap(),
+    );
+    assert!(lo < hi && hi - lo <= 0.002);
+    // The scenario's own 0.15 s fault is held (the simulate test), so it lies below the CCT.
+    assert!(lo > v["nominal_duration_s"].as_f64().unwrap());
+    let out = ok(&[
+        "cct",
+        "data/cases/case1.toml",
+        "--controller",
+        "open_loop",
+        "--scan",
+        "4",
+    ]);
+    assert!(
+        out.contains("single   open_loop") && out.contains("double   open_loop"),
+        "{out}"
+    );
+}
+
+#[test]
+fn sweep_writes_the_same_csv_with_one_and_two_threads() {
+    let dir = scratch("sweep");
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenarios/smib_classical.toml");
+    let file = dir.join("smib.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "name = \"smib\"\nscenario = \"{}\"\nmetric = \"stable\"\n[x]\nparameter = \"duration\"\nrange = [0.0, 0.4]\npoints = 5\n[y]\nparameter = \"x_scale\"\nvalues = [0.8, 1.0, 1.2]\n",
+            s(&scenario)
+        ),
+    )
+    .unwrap();
+    let (one, two) = (dir.join("one"), dir.join("two"));
+    let out = ok(&["sweep", s(&file), "--threads", "1", "--out", s(&one)]);
+    assert!(
+        out.contains("15 cells") && out.contains("on 1 thread(s)"),
+        "{out}"
+    );
+    let v = json(&["sweep", s(&file), "--threads", "2", "--out", s(&two), "--json"]);
+    assert_eq!(v["cells"].as_array().unwrap().len(), 15);
+    assert_eq!(v["threads"], 2);
+    let a = std::fs::read(one.join("smib.csv")).unwrap();
+    let b = std::fs::read(two.join("smib.csv")).unwrap();
+    assert_eq!(a, b, "the CSV does not depend on the thread count");
+    assert!(std::fs::metadata(one.join("smib_single.png")).unwrap().len() > 1000);
+}
+
+/// Errors exit non-zero with the file, the key and the problem on stderr, and never panic.
+#[test]
+fn errors_name_the_file_and_the_key() {
+    let dir = scratch("errors");
+    let bad = dir.join("bad.toml");
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("data/cases/case1.toml")).unwrap();
+    std::fs::write(&bad, text.replace("x = 0.53", "x = -0.53")).unwrap();
+    let cases: [(Vec<&str>, String); 4] = [
+        (
+            vec!["simulate", s(&bad), "--out", s(&dir)],
+            format!("{}: `lines[1].x`: reactance must be positive", bad.display()),
+        ),
+        (
+            vec!["cct", "data/cases/case1.toml", "--tol", "0"],
+            "--tol: must be positive".into(),
+        ),
+        (
+            vec!["cct", "data/cases/case1.toml", "--controller", "droop"],
+            "--controller droop".into(),
+        ),
+        (
+            vec!["sweep", "no/such/sweep.toml"],
+            "no/such/sweep.toml: cannot read".into(),
+        ),
+    ];
+    for (args, expected) in cases {
+        let o = pgdsl(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?} must fail");
+        assert!(err.starts_with("pgdsl: error: "), "{err}");
+        assert!(err.contains(&expected), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
