@@ -267,7 +267,7 @@ fn certificate_table(out: &mut impl Write, done: &[Done]) -> Result<(), CliError
     )?;
     writeln!(
         out,
-        "'assumed' = the declared interconnection bound holds and no input limit binds"
+        "'assumed' = the declared interconnection bound holds and the applied input is the law at the state (no limit, no sample-and-hold)"
     )?;
     for d in done {
         let Some(c) = &d.certificate else { continue };
@@ -281,14 +281,15 @@ fn certificate_table(out: &mut impl Write, done: &[Done]) -> Result<(), CliError
         for m in &c.machines {
             writeln!(
                 out,
-                "  {:<6} {} samples; worst slack where assumed {} ({} violation(s)); overall {:.3e} ({} violation(s))",
+                "  {:<6} {} samples; worst slack where assumed {} ({} violation(s)); overall {:.3e} ({} violation(s)); {} within round-off",
                 m.name,
                 m.samples,
                 m.worst_slack
                     .map_or("- (never assumed)".into(), |s| format!("{s:.3e}")),
                 m.violations,
                 m.worst_slack_all,
-                m.violations_all
+                m.violations_all,
+                m.within_round_off
             )?;
             writeln!(
                 out,
@@ -299,6 +300,11 @@ fn certificate_table(out: &mut impl Write, done: &[Done]) -> Result<(), CliError
                 out,
                 "         limits bind:    {}",
                 intervals(m.limits_binding_s, &m.limits_binding)
+            )?;
+            writeln!(
+                out,
+                "         input ≠ law:    {}",
+                intervals(m.input_deviates_s, &m.input_deviates)
             )?;
         }
         let l2 = &c.l2;

@@ -49,10 +49,18 @@ pub struct MachineCertificate {
     pub worst_slack_all: f64,
     /// Instants where the inequality fails, whatever the assumptions.
     pub violations_all: usize,
+    /// Instants where it fails only within the round-off of the recorded state (a
+    /// perturbation of a few ulps of one coordinate restores it): near the operating point
+    /// the terms are round-off times the law's gains, and no verdict is possible there.
+    pub within_round_off: usize,
     /// Where `|Δ_true| > β(z)`: the declared interconnection bound is exceeded.
     pub bound_exceeded: Vec<Interval>,
     /// Where an input limit binds (field voltage, valve position, rate or command).
     pub limits_binding: Vec<Interval>,
+    /// Where the applied input differs from the law at the recorded state: a limit, or the
+    /// hold of a sampled controller between its samples (the inequality is derived for
+    /// `u = u(x)` in continuous time).
+    pub input_deviates: Vec<Interval>,
     /// `W_i(t)` at every recorded instant.
     pub storage: Vec<f64>,
 }
@@ -99,6 +107,10 @@ pub enum CertificateError {
 /// Relative tolerance of the inequality check: the terms are evaluated in
 /// floating point from a recorded (not exact) trajectory.
 const TOLERANCE: f64 = 1e-9;
+
+/// Round-off of a recorded state coordinate, in ulps of `max(1, |x_k|)` (the deviation
+/// coordinates are differences of absolute quantities of order 1).
+const STATE_ULPS: f64 = 8.0;
 
 /// One machine at one instant, in design coordinates.
 struct Point {
@@ -246,6 +258,25 @@ fn trapezoid(t: &[f64], v: &[f64]) -> f64 {
         .sum()
 }
 
+/// `(bound − W')/scale` of subsystem `i` at its state `x` (the other subsystems at `states`),
+/// with the recorded input, true unmodelled term and disturbance of `p`.
+fn relative_slack<S: Subsystem>(
+    c: &S,
+    plans: &[Plan],
+    i: usize,
+    states: &[Vec<f64>],
+    x: &[f64],
+    p: &Point,
+) -> f64 {
+    let grad = c.storage_gradient(x);
+    let f = c.dynamics(x, p.u, &[p.delta], p.d);
+    let w_dot: f64 = grad.iter().zip(&f).map(|(g, v)| g * v).sum();
+    let residue = pgdsl::verify::interconnection_residue(plans, i, states);
+    let bound = c.dissipation_bound(x, p.d, residue);
+    let scale = grad.iter().zip(&f).map(|(g, v)| (g * v).abs()).sum::<f64>() + bound.abs() + residue;
+    if scale > 0.0 { (bound - w_dot) / scale } else { 0.0 }
+}
+
 fn check<S: Subsystem>(
     controllers: &[S],
     plans: &[Plan],
@@ -261,13 +292,16 @@ fn check<S: Subsystem>(
             violations: 0,
             worst_slack_all: f64::INFINITY,
             violations_all: 0,
+            within_round_off: 0,
             bound_exceeded: Vec::new(),
             limits_binding: Vec::new(),
+            input_deviates: Vec::new(),
             storage: Vec::with_capacity(points.len()),
         })
         .collect();
     let mut exceeded = vec![Vec::with_capacity(points.len()); n];
     let mut limited = vec![Vec::with_capacity(points.len()); n];
+    let mut deviates = vec![Vec::with_capacity(points.len()); n];
     let mut y2 = Vec::with_capacity(points.len());
     let mut d2 = Vec::with_capacity(points.len());
     for row in points {
@@ -283,21 +317,35 @@ fn check<S: Subsystem>(
             let plan = &plans[i];
             let beta = plan.bounds.first().map_or(0.0, |b| b.value(&z));
             let over = p.delta.abs() > beta * (1.0 + 1e-12) + 1e-15;
-            let grad = c.storage_gradient(&p.x);
-            let f = c.dynamics(&p.x, p.u, &[p.delta], p.d);
-            let w_dot: f64 = grad.iter().zip(&f).map(|(g, v)| g * v).sum();
-            let residue = pgdsl::verify::interconnection_residue(plans, i, &states);
-            let bound = c.dissipation_bound(&p.x, p.d, residue);
-            let scale = grad.iter().zip(&f).map(|(g, v)| (g * v).abs()).sum::<f64>() + bound.abs() + residue;
-            let slack = if scale > 0.0 { (bound - w_dot) / scale } else { 0.0 };
-            let fails = slack < -TOLERANCE;
+            let slack = relative_slack(c, plans, i, &states, &p.x, p);
+            let mut fails = slack < -TOLERANCE;
+            let mut round_off = false;
+            if fails {
+                // A verdict must survive the round-off of the recorded state.
+                round_off = (0..p.x.len()).any(|k| {
+                    [-1.0, 1.0].iter().any(|sign| {
+                        let mut x = p.x.clone();
+                        x[k] += sign * STATE_ULPS * f64::EPSILON * x[k].abs().max(1.0);
+                        let mut perturbed = states.clone();
+                        perturbed[i] = x.clone();
+                        relative_slack(c, plans, i, &perturbed, &x, p) >= -TOLERANCE
+                    })
+                });
+                fails = !round_off;
+            }
             let m = &mut machines[i];
-            m.worst_slack_all = m.worst_slack_all.min(slack);
+            // Instants within round-off carry no verdict and no slack.
+            let counted = if round_off { f64::INFINITY } else { slack };
+            m.worst_slack_all = m.worst_slack_all.min(counted);
             m.violations_all += usize::from(fails);
-            if !over && !p.limited {
-                m.worst_slack = m.worst_slack.min(slack);
+            m.within_round_off += usize::from(round_off);
+            let law = c.control(&p.x);
+            let off = (p.u - law).abs() > 1e-9 * law.abs().max(p.u.abs()).max(1.0);
+            if !over && !p.limited && !off {
+                m.worst_slack = m.worst_slack.min(counted);
                 m.violations += usize::from(fails);
             }
+            deviates[i].push(off);
             m.storage.push(c.storage(&p.x));
             exceeded[i].push(over);
             limited[i].push(p.limited);
@@ -312,6 +360,7 @@ fn check<S: Subsystem>(
     for (i, m) in machines.iter_mut().enumerate() {
         m.bound_exceeded = intervals(t, &exceeded[i]);
         m.limits_binding = intervals(t, &limited[i]);
+        m.input_deviates = intervals(t, &deviates[i]);
     }
     let margin = plans
         .iter()

@@ -1,7 +1,7 @@
 //! The design's certificate along a run of a scenario ([`crate::certificate`]), summarised for
 //! reports: per machine the worst dissipation slack where the assumptions hold, the intervals
-//! where the declared interconnection bound is exceeded or an input limit binds, and the
-//! empirical L2 ratio beside μ.
+//! where the declared interconnection bound is exceeded, an input limit binds or the applied
+//! input departs from the law (sampling), and the empirical L2 ratio beside μ.
 
 use serde::Serialize;
 
@@ -25,6 +25,8 @@ pub struct MachineCertificateSummary {
     pub worst_slack_all: f64,
     /// Instants where the inequality fails, whatever the assumptions.
     pub violations_all: usize,
+    /// Instants where it fails only within the round-off of the recorded state (no verdict).
+    pub within_round_off: usize,
     /// Where the plant's true interconnection exceeds the declared bound ((93) / (101)).
     pub bound_exceeded: Vec<Interval>,
     /// Their total length (s).
@@ -32,6 +34,10 @@ pub struct MachineCertificateSummary {
     /// Where an input limit binds (field voltage, valve position, rate or command).
     pub limits_binding: Vec<Interval>,
     pub limits_binding_s: f64,
+    /// Where the applied input differs from the law at the recorded state (a limit, or the
+    /// hold of a sampled controller).
+    pub input_deviates: Vec<Interval>,
+    pub input_deviates_s: f64,
 }
 
 /// The certificate of one run.
@@ -65,10 +71,13 @@ impl CertificateSummary {
                     violations: m.violations,
                     worst_slack_all: m.worst_slack_all,
                     violations_all: m.violations_all,
+                    within_round_off: m.within_round_off,
                     bound_exceeded_s: total(&m.bound_exceeded),
                     bound_exceeded: m.bound_exceeded,
                     limits_binding_s: total(&m.limits_binding),
                     limits_binding: m.limits_binding,
+                    input_deviates_s: total(&m.input_deviates),
+                    input_deviates: m.input_deviates,
                 })
                 .collect(),
             l2: c.l2,
