@@ -254,7 +254,7 @@ fn inverse_transform_62_linearizes_the_electrical_power() {
             .unwrap()
             .with_saturation(false);
         let op = plant.initialize(&study.setpoints).unwrap();
-        let gains = systems::cases::paper::PRINTED_EXCITATION_GAINS_94;
+        let gains = systems::cases::paper::printed_excitation_gains_94();
         let controls: Vec<_> = (0..2)
             .map(|i| {
                 MachineControl::excitation(

@@ -184,7 +184,9 @@ fn controller_choices(designs: &Designs, ideal_valve: bool) -> Vec<ControllerCho
             label: "printed law (94) via (62)".into(),
             dashed: false,
             derived: false,
-            applies_to: |c| is_excitation(c) && c.machines.len() == paper::PRINTED_EXCITATION_GAINS_94.len(),
+            applies_to: |c| {
+                is_excitation(c) && c.machines.len() == paper::printed_excitation_gains_94().len()
+            },
             valve: None,
             options: SimOptions::default(),
             figure: "",
@@ -246,7 +248,7 @@ fn controller_choices(designs: &Designs, ideal_valve: bool) -> Vec<ControllerCho
 
 /// (94) as a plain linear law `v_f = g·[δ − δ0, ω, P_e − P_m0]`, turned into `E_f` by (62).
 fn printed_94(study: &Study, op: &OperatingPoint) -> Result<Vec<MachineControl>> {
-    let gains = paper::PRINTED_EXCITATION_GAINS_94;
+    let gains = paper::printed_excitation_gains_94();
     if study.plant.n_machines() != gains.len() {
         return Err(format!("(94) is printed for {} machines", gains.len()).into());
     }
@@ -257,7 +259,7 @@ fn printed_94(study: &Study, op: &OperatingPoint) -> Result<Vec<MachineControl>>
         .zip(&op.machines)
         .zip(gains)
         .map(|((m, m0), g)| {
-            let law = linear_excitation_law(g);
+            let law = linear_excitation_law(*g);
             MachineControl::excitation(
                 Box::new(ExcitationAdapter::new(law, m, m0)),
                 Evaluation::Continuous,

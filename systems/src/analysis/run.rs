@@ -149,7 +149,7 @@ pub fn controls(
             .machines()
             .iter()
             .zip(&op.machines)
-            .zip(paper::PRINTED_EXCITATION_GAINS_94)
+            .zip(paper::printed_excitation_gains_94().iter().copied())
             .map(|((m, m0), g)| {
                 let adapter = ExcitationAdapter::new(linear_excitation_law(g), m, m0);
                 MachineControl::excitation(Box::new(adapter), evaluation)

@@ -63,11 +63,11 @@ impl ControllerKind {
                 Some("\"printed94\" is an excitation law (the case's control_loop is steam_valve)".into())
             }
             (ControllerKind::Printed94, _)
-                if machines != crate::cases::paper::PRINTED_EXCITATION_GAINS_94.len() =>
+                if machines != crate::cases::paper::printed_excitation_gains_94().len() =>
             {
                 Some(format!(
                     "\"printed94\" is printed for {} machines, the case has {machines}",
-                    crate::cases::paper::PRINTED_EXCITATION_GAINS_94.len()
+                    crate::cases::paper::printed_excitation_gains_94().len()
                 ))
             }
             (ControllerKind::Droop, ControlLoop::Excitation) => {
