@@ -32,7 +32,8 @@ use thiserror::Error;
 use crate::design_file::{DesignFileError, PAPER_EXCITATION, PAPER_STEAM_VALVE};
 use crate::models::{Excitation, ExcitationParams, SteamValve, SteamValveParams};
 use crate::plant::{
-    Evaluation, ExcitationAdapter, MachineControl, MachineData, OperatingPoint, Plant, ValveAdapter,
+    Evaluation, ExcitationAdapter, MachineControl, MachineData, MachineOperatingPoint, OperatingPoint, Plant,
+    ValveAdapter,
 };
 
 /// Why a design cannot be put on a plant.
@@ -89,26 +90,12 @@ pub fn excitation_controls(
     evaluation: Evaluation,
     check: ParameterCheck,
 ) -> Result<Vec<MachineControl>, ControllerError> {
-    check_counts(design.controllers.len(), plant, op, evaluation)?;
-    plant
-        .machines()
-        .iter()
-        .zip(&op.machines)
-        .zip(&design.controllers)
-        .enumerate()
-        .map(|(i, ((machine, m0), controller))| {
-            if check == ParameterCheck::Exact {
-                check_parameters(
-                    i,
-                    machine,
-                    excitation_columns(&controller.params, machine, plant.omega0()),
-                )?;
-            }
-            let law = controller.clone();
-            let adapter = ExcitationAdapter::new(Box::new(move |x: &[f64; 3]| law.control(x)), machine, m0);
-            Ok(MachineControl::excitation(Box::new(adapter), evaluation))
-        })
-        .collect()
+    per_machine(design, plant, op, evaluation, check, |controller, machine, m0| {
+        let columns = excitation_columns(&controller.params, machine, plant.omega0());
+        let law = controller.clone();
+        let adapter = ExcitationAdapter::new(Box::new(move |x: &[f64; 3]| law.control(x)), machine, m0);
+        (columns, MachineControl::excitation(Box::new(adapter), evaluation))
+    })
 }
 
 /// One `MachineControl` per machine: the derived steam-valve law (84) of subsystem `i` on
@@ -121,6 +108,27 @@ pub fn steam_valve_controls(
     evaluation: Evaluation,
     check: ParameterCheck,
 ) -> Result<Vec<MachineControl>, ControllerError> {
+    per_machine(design, plant, op, evaluation, check, |controller, machine, m0| {
+        let columns = steam_valve_columns(&controller.params, machine, plant.omega0());
+        let law = controller.clone();
+        let adapter = ValveAdapter::new(Box::new(move |x: &[f64; 4]| law.control(x)), m0);
+        (
+            columns,
+            MachineControl::steam_valve(Box::new(adapter), evaluation),
+        )
+    })
+}
+
+/// Subsystem `i` of `design` on machine `i`: `build` returns the parameters to compare with the
+/// plant's (under [`ParameterCheck::Exact`]) and the machine's control.
+fn per_machine<M>(
+    design: &Designed<M>,
+    plant: &Plant,
+    op: &OperatingPoint,
+    evaluation: Evaluation,
+    check: ParameterCheck,
+    build: impl Fn(&M, &MachineData, &MachineOperatingPoint) -> (Vec<Column>, MachineControl),
+) -> Result<Vec<MachineControl>, ControllerError> {
     check_counts(design.controllers.len(), plant, op, evaluation)?;
     plant
         .machines()
@@ -129,16 +137,11 @@ pub fn steam_valve_controls(
         .zip(&design.controllers)
         .enumerate()
         .map(|(i, ((machine, m0), controller))| {
+            let (columns, control) = build(controller, machine, m0);
             if check == ParameterCheck::Exact {
-                check_parameters(
-                    i,
-                    machine,
-                    steam_valve_columns(&controller.params, machine, plant.omega0()),
-                )?;
+                check_parameters(i, machine, columns)?;
             }
-            let law = controller.clone();
-            let adapter = ValveAdapter::new(Box::new(move |x: &[f64; 4]| law.control(x)), m0);
-            Ok(MachineControl::steam_valve(Box::new(adapter), evaluation))
+            Ok(control)
         })
         .collect()
 }
