@@ -114,15 +114,19 @@ pub struct Study {
     pub faulted_circuit: Option<LineId>,
 }
 
+/// The text of a case or sweep file; an unreadable file is a [`CaseError::Io`] naming it.
+pub fn read_text(path: &Path) -> Result<String, CaseError> {
+    std::fs::read_to_string(path).map_err(|source| CaseError::Io {
+        file: path.to_path_buf(),
+        source,
+    })
+}
+
 impl Case {
     /// Reads and validates a case file.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, CaseError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| CaseError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
-        Self::parse(&text, path)
+        Self::parse(&read_text(path)?, path)
     }
 
     /// Validates case-file text; `source` names it in errors.

@@ -15,7 +15,7 @@ mod load;
 pub mod paper;
 mod settings;
 
-pub use case::{Case, Clearing, ControlLoop, FaultPlace, FaultSequence, LineReading, Study};
+pub use case::{Case, Clearing, ControlLoop, FaultPlace, FaultSequence, LineReading, Study, read_text};
 pub use error::CaseError;
 pub(crate) use settings::resolve;
 pub use settings::{ControllerKind, ControllerSettings};

@@ -187,11 +187,7 @@ impl Sweep {
     /// Reads a sweep file and the scenario it names.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, AnalysisError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| CaseError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
-        Self::parse(&text, path)
+        Self::parse(&crate::cases::read_text(path)?, path)
     }
 
     /// Validates sweep-file text; `source` names it in errors and anchors relative paths.
