@@ -9,7 +9,7 @@
 //!
 //! For the excitation loop the derived gains of (49) are shown beside the printed (94), with
 //! the structural constants (K1, C, M, S) of the law both as the design gives them and as the
-//! printed numbers imply them: the explanation of `spec/ambiguities.md`, computed.
+//! printed numbers imply them: the explanation of `docs/theory.md` §6, computed.
 
 use std::f64::consts::PI;
 use std::fmt;
@@ -39,7 +39,7 @@ impl Serialize for Named {
     }
 }
 
-/// The structural constants of the linear excitation law (synthesis.md §3):
+/// The structural constants of the linear excitation law (docs/theory.md §3):
 /// `ξ* = −K1 s`, `v_f = S{−C ξ~ − M s + ξ/T'd0 + (∂ξ*/∂z)(Az + Bξ)}`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Structure {
@@ -283,7 +283,7 @@ fn jacobian_at_origin(c: &dyn Subsystem) -> Jacobian {
 /// The excitation law's structure, derived and as implied by the printed (94).
 ///
 /// With `b = ω0/(2H)`, `a = D/(2H)` (`B = [0, −b]`, `A₂₂ = −a`), `k0 = 1/B₂` and σ = ∂ξ*/∂ω
-/// (because B k0 = [0, 1]ᵀ), the closed form of synthesis.md §3 is
+/// (because B k0 = [0, 1]ᵀ), the closed form of docs/theory.md §3 is
 /// `g_δ = S b p12 (C K1 + M)`, `g_ω = S [b p22 (C K1 + M) + K1 b (p12 − a p22)]`,
 /// `g_P = S [−C + 1/T'd0 − K1 b² p22]`.
 fn printed_gains(m: &Machine, plan: &Plan, c: &Excitation, sub: &SubsystemReport) -> Option<PrintedGains> {
@@ -336,7 +336,7 @@ fn span(values: impl Iterator<Item = f64>, decimals: usize) -> String {
     if lo == hi { lo } else { format!("{lo}–{hi}") }
 }
 
-/// The analysis of `spec/ambiguities.md`, "The printed excitation gains (94) are not
+/// The analysis of `docs/theory.md` §6, "The printed excitation gains (94) are not
 /// reproducible from (49)/(54)", with this file's numbers.
 fn explain_94(printed: &[&PrintedGains], controllers: &[Excitation]) -> String {
     let implied =
@@ -346,7 +346,7 @@ fn explain_94(printed: &[&PrintedGains], controllers: &[Excitation]) -> String {
     let phi = span(controllers.iter().map(|c| c.phi_p), 2);
     let c0 = span(printed.iter().map(|p| p.c_without_sigma), 2);
     format!(
-        "Why the derived gains differ from the printed (94) (spec/ambiguities.md):\n  \
+        "Why the derived gains differ from the printed (94) (docs/theory.md §6):\n  \
          With φ' constant the law (49) is linear in the state,\n    \
          v_f = S·{{−C ξ~ − M s + ξ/T'd0 + (∂ξ*/∂z)(Az + Bξ)}},  ξ* = −K1 s,  s = BᵀPz,\n  \
          with three structural constants K1 = ε + φ'k0²/(2τ), C = c + ½Σρ + σ²/(2τ), M = φ', and\n  \

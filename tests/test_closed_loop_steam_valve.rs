@@ -219,7 +219,7 @@ fn jacobian(study: &Study, op: &OperatingPoint, controls: &[MachineControl]) -> 
 /// continuously — linearized at the operating point of case 4:
 /// - the operating point is an equilibrium of the closed loop (`u(0) = 0`, `E_f = E_f0`);
 /// - every eigenvalue has a negative real part (the design is stabilizing), and the fastest
-///   is of order 1e6 s⁻¹ (`plant.md` §1): an explicit solver needs microsecond steps;
+///   is of order 1e6 s⁻¹ (`docs/plant.md` §1): an explicit solver needs microsecond steps;
 /// - a zero-order hold of period `T` multiplies that mode by about `1 − λT` per sample, so
 ///   with `|λ| T ≫ 2` the sampled loop diverges within a few samples of the fault, at any
 ///   practical rate (here 1 kHz).

@@ -1,4 +1,4 @@
-//! `pgdsl design`: what must come back out of the shipped design files (synthesis.md §5),
+//! `pgdsl design`: what must come back out of the shipped design files (docs/theory.md §5),
 //! the JSON contract, and the errors of bad files.
 //!
 //! Every expected number is either printed in the paper (and read from the file's
@@ -179,7 +179,7 @@ fn the_binary_prints_the_report_of_the_shipped_data() {
     }
 }
 
-/// The derived gains are the closed form of synthesis.md §3, and they are not (94).
+/// The derived gains are the closed form of docs/theory.md §3, and they are not (94).
 #[test]
 fn derived_excitation_gains_are_the_closed_form_not_94() {
     let (file, report) = report(PAPER_EXCITATION);

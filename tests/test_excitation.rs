@@ -1,6 +1,6 @@
 //! The excitation loop (33) on the paper's data: what the paper prints and its
-//! own formulas support must come back out of the model (synthesis.md §5),
-//! and the generated law must equal the closed form of synthesis.md §3.
+//! own formulas support must come back out of the model (docs/theory.md §5),
+//! and the generated law must equal the closed form of docs/theory.md §3.
 
 mod common;
 
@@ -90,7 +90,7 @@ fn l2_gain_levels() {
     );
 }
 
-/// The closed form of synthesis.md §3: with b = ω0/2H, a = D/2H,
+/// The closed form of docs/theory.md §3: with b = ω0/2H, a = D/2H,
 /// K1 = ε + φ'k0²/(2τ), C = c + ½Σρ + σ²/(2τ) (σ = K1 b p22), S = T'd0:
 /// g_δ = S b p12 (C K1 + φ'), g_ω = S [b p22 (C K1 + φ') + K1 b (p12 − a p22)],
 /// g_P = S [−C + 1/T'd0 − K1 b² p22].
@@ -192,7 +192,7 @@ fn generated_law_equals_closed_form_on_random_parameters() {
     }
 }
 
-/// The printed gains (94) are not those of the derived law (ambiguities.md
+/// The printed gains (94) are not those of the derived law (docs/theory.md §6
 /// explains why no choice of the design constants yields them). The derived
 /// gains are printed beside (94); the assertion is the structural fact that
 /// each derived gain is larger in magnitude — the factor T'd0 of (49), which

@@ -14,7 +14,7 @@ fn angles_deg(k: usize) -> (Vec<f64>, Vec<f64>) {
     (computed, printed)
 }
 
-/// plant.md §3: the convention (δ of E'_q w.r.t. the infinite bus, V_t behind x'_d)
+/// docs/plant.md §3: the convention (δ of E'_q w.r.t. the infinite bus, V_t behind x'_d)
 /// reproduces case 3 to 0.01° and case 2 within the rounding of its printed P_m, V_t.
 #[test]
 fn paper_angles_come_back_out() {
@@ -26,7 +26,7 @@ fn paper_angles_come_back_out() {
     for (c, p) in c2.iter().zip(&p2) {
         assert!((c - p).abs() < 0.1, "case 2: computed {c:.4}°, printed {p}°");
     }
-    // Case 1's printed triples are slightly inconsistent (ambiguities.md): 0.3–0.5°.
+    // Case 1's printed triples are slightly inconsistent (docs/theory.md §6): 0.3–0.5°.
     let (c1, p1) = angles_deg(1);
     for (c, p) in c1.iter().zip(&p1) {
         assert!((c - p).abs() < 0.6, "case 1: computed {c:.4}°, printed {p}°");

@@ -22,7 +22,7 @@ mod tests;
 
 use proc_macro::TokenStream;
 
-/// Declares one subsystem of the class of synthesis.md §1 and emits its
+/// Declares one subsystem of the class of docs/theory.md §1 and emits its
 /// controller. See the `pgdsl` crate documentation for the syntax.
 #[proc_macro]
 pub fn backstepping(input: TokenStream) -> TokenStream {

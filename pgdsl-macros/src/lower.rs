@@ -2,7 +2,7 @@
 //!
 //! Expressions are lowered into the arena, then every equation is split into
 //! the parts the recursion needs — `z' = A z + B[ξ₁ + Δ₀ + k₀ d]`,
-//! `ξ_m' = f_m + b_m ξ_{m+1} + Δ_m + h_m d` (synthesis.md §1) — by
+//! `ξ_m' = f_m + b_m ξ_{m+1} + Δ_m + h_m d` (docs/theory.md §1) — by
 //! differentiation, which proves the form instead of pattern-matching it:
 //! an expression is linear in `v` when `∂/∂v` is free of the states and `f(0) = 0`.
 
@@ -26,7 +26,7 @@ pub struct Syms {
     pub interconnections: Vec<Sym>,
 }
 
-/// The model as symbolic expressions, split into the parts of synthesis.md §1.
+/// The model as symbolic expressions, split into the parts of docs/theory.md §1.
 pub struct Ir {
     pub arena: Arena,
     pub syms: Syms,

@@ -1,4 +1,4 @@
-//! Stage 4: the backstepping recursion of synthesis.md §2, on symbols.
+//! Stage 4: the backstepping recursion of docs/theory.md §2, on symbols.
 //!
 //! Parameters, the Riccati solution `P`, `Q` and the design constants stay
 //! symbols: only the structure is fixed at compile time, so one expansion

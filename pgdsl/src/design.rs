@@ -6,7 +6,7 @@ use thiserror::Error;
 
 use crate::riccati::RiccatiError;
 
-/// Which K∞ weighting φ the synthesis assumed (synthesis.md §2, last step).
+/// Which K∞ weighting φ the synthesis assumed (docs/theory.md §2, last step).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WeightingKind {
     /// φ' constant: some bound term is linear, eq. (54).
@@ -57,7 +57,7 @@ pub struct ModelInfo {
     pub interconnections: &'static [InterconnectionInfo],
 }
 
-/// Design constants of one subsystem (synthesis.md §1): `Q = Qᵀ ≻ 0`, ε, ρ, τ,
+/// Design constants of one subsystem (docs/theory.md §1): `Q = Qᵀ ≻ 0`, ε, ρ, τ,
 /// l > 0 and `c_1 … c_r > 0`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Design {

@@ -1,4 +1,4 @@
-//! The domination step (synthesis.md §2, step r+1): solve every subsystem's
+//! The domination step (docs/theory.md §2, step r+1): solve every subsystem's
 //! Riccati equation (39), then choose each K∞ weighting φ_i so that
 //! `φ_i' zᵢᵀQᵢzᵢ` dominates every interconnection term that subsystem `i`'s
 //! states cause in the others, with margin `l_i λmin(Q_i) |z_i|²`.

@@ -17,14 +17,14 @@ impl Ctx<'_> {
         let mut v = vec![
             FnSpec {
                 name: format_ident!("a_matrix"),
-                docs: vec!["`A` of the z-block `z' = A z + B [ξ₁ + Δ₀ + k₀ d]` (synthesis.md §1).".into()],
+                docs: vec!["`A` of the z-block `z' = A z + B [ξ₁ + Δ₀ + k₀ d]` (docs/theory.md §1).".into()],
                 receiver: Receiver::Params,
                 ret: Ret::Matrix(kappa),
                 roots: ir.a.iter().flatten().copied().collect(),
             },
             FnSpec {
                 name: format_ident!("b_vector"),
-                docs: vec!["`B` of the z-block `z' = A z + B [ξ₁ + Δ₀ + k₀ d]` (synthesis.md §1).".into()],
+                docs: vec!["`B` of the z-block `z' = A z + B [ξ₁ + Δ₀ + k₀ d]` (docs/theory.md §1).".into()],
                 receiver: Receiver::Params,
                 ret: Ret::Array,
                 roots: ir.b.clone(),

@@ -22,7 +22,7 @@ pub enum ControlLoop {
 }
 
 /// The two readings of "one of the transmission lines between gen 1 and gen 2"
-/// (`ambiguities.md`).
+/// (`docs/theory.md` §6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LineReading {
@@ -231,7 +231,7 @@ impl Case {
         })
     }
 
-    /// The steady state of a study (plant.md §3), with errors that name this file and the
+    /// The steady state of a study (docs/plant.md §3), with errors that name this file and the
     /// set-point keys: no steady state for the `(P_m, V_t)` set-points, or one that is not
     /// admissible (e.g. a field voltage outside `limits.e_f`).
     pub fn initialize(&self, study: &Study) -> Result<OperatingPoint, CaseError> {

@@ -5,7 +5,7 @@ use std::sync::OnceLock;
 use crate::design_file::PAPER_EXCITATION;
 
 /// The printed excitation law (94): `v_fi = g_δ (δ_i − δ_i0) + g_ω ω_i + g_P (P_ei − P_mi0)`,
-/// `[g_δ, g_ω, g_P]` per machine. Not reproducible from (49)/(54) (see `ambiguities.md`); it
+/// `[g_δ, g_ω, g_P]` per machine. Not reproducible from (49)/(54) (see `docs/theory.md` §6); it
 /// is run as a plain linear law for comparison with the derived controller.
 ///
 /// Read from the `[machines.printed]` rows of the shipped `data/design/paper_excitation.toml`

@@ -10,7 +10,7 @@
 //! omega0 = 314.159                   # ω0 (rad/s)
 //! title = "…"                        # optional
 //!
-//! [design]                           # shared design constants (synthesis.md §1)
+//! [design]                           # shared design constants (docs/theory.md §1)
 //! q = [[0.8, 0.0], [0.0, 0.8]]       # Q = Qᵀ ≻ 0, κ×κ
 //! epsilon = 14.0                     # ε, ρ, τ, l > 0
 //! rho = 0.1

@@ -1,5 +1,5 @@
 //! The steam-valve control loop, eq. (63) of Guo, Hill & Wang (2000), §4.2,
-//! in deviation coordinates (synthesis.md §4): the paper writes absolute
+//! in deviation coordinates (docs/theory.md §4): the paper writes absolute
 //! δ, P_m, X_e, but then the origin would be a zero-power state.
 
 use pgdsl::{Design, backstepping};

@@ -21,7 +21,7 @@ pub fn linear_excitation_law(gains: [f64; 3]) -> ExcitationLaw {
 /// machine's terminal); the command is then ±∞ and the field limit decides.
 const I_Q_FLOOR: f64 = 1e-12;
 
-/// The inverse of the feedback transform, eq. (62) with the repaired signs (`ambiguities.md`):
+/// The inverse of the feedback transform, eq. (62) with the repaired signs (`docs/theory.md` §6):
 ///
 /// `u_f = [v_f + P_m0 + (x_d − x'_d) I_q I_d + T'd0 Q_e ω] / (k_c I_q)`, `E_f = k_c u_f`.
 ///
@@ -82,7 +82,7 @@ impl FieldController for ExcitationAdapter {
     }
 }
 
-/// `P_c = P_c0 + u(x)`, `x = [δ − δ0, ω, P_m − P_m0, X_e − X_e0]` (synthesis.md §4).
+/// `P_c = P_c0 + u(x)`, `x = [δ − δ0, ω, P_m − P_m0, X_e − X_e0]` (docs/theory.md §4).
 pub struct ValveAdapter {
     law: ValveLaw,
     delta0: f64,

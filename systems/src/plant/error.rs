@@ -49,7 +49,7 @@ pub enum PlantError {
     Network(#[from] NetworkError),
 }
 
-/// The steady state of Section 3 (plant.md §3) cannot be found or is not admissible.
+/// The steady state of Section 3 (docs/plant.md §3) cannot be found or is not admissible.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum InitError {
     #[error("expected {expected} set-points (one per machine), got {got}")]

@@ -1,4 +1,4 @@
-//! The prefault steady state by Newton's method (plant.md §3).
+//! The prefault steady state by Newton's method (docs/plant.md §3).
 //!
 //! Unknowns per machine: `δ_i` (angle of `E'_qi` relative to the infinite bus) and `E'_qi`.
 //! Equations: `P_ei = P_mi` (8) and `V_ti` of (13) equal to its set-point. Then `ω = 0`,

@@ -38,7 +38,7 @@ pub fn excitation_interconnection(net: &ReducedNetwork, x: &[f64], dx: &[f64]) -
         .collect()
 }
 
-/// Steam-valve interconnection `g_i = P_ei − P_m0i` (synthesis.md §4: `Δ_0 = −g_i`).
+/// Steam-valve interconnection `g_i = P_ei − P_m0i` (docs/theory.md §4: `Δ_0 = −g_i`).
 pub fn steam_valve_interconnection(el: &[Electrical], op: &OperatingPoint) -> Vec<f64> {
     el.iter()
         .zip(&op.machines)

@@ -9,7 +9,7 @@ use super::trace::LimitFlags;
 /// Settings of the settling test.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MetricsOptions {
-    /// "Settled" band around the final angle (degrees); plant.md: 1°.
+    /// "Settled" band around the final angle (degrees); docs/plant.md: 1°.
     pub settle_band_deg: f64,
     /// A run counts as settled when its angles have stayed in the band for at least this
     /// long before the end (s).

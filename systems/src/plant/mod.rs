@@ -1,5 +1,5 @@
 //! The multimachine power-system plant, eqs. (1)–(13) of Guo, Hill & Wang (2000), as
-//! repaired in `spec/plant.md`: flux-decay generators with saturation (96)–(97), turbine and
+//! repaired in `docs/plant.md`: flux-decay generators with saturation (96)–(97), turbine and
 //! steam valve (4)–(5) with physical limits, a Kron-reduced network for every topology,
 //! faults and switching sequences, Newton initialization, decentralized control inputs
 //! (continuous or zero-order hold), simulation with `ode_solvers`, traces and metrics.
@@ -41,7 +41,7 @@
 //! | γ_i | [`excitation_interconnection`] | p.u./s | interconnection of (16) |
 //! | g_i | [`steam_valve_interconnection`] | p.u. | `P_ei − P_m0i` |
 //!
-//! # Where this differs from the printed paper (see `spec/ambiguities.md`)
+//! # Where this differs from the printed paper (see `docs/theory.md` §6)
 //!
 //! - Saturation (96): `S(E'_q) = (b/a) E'_q^n` *adds* to the field requirement; the OCR's
 //!   `(1 − k_f)` sign would be anti-saturation.

@@ -6,7 +6,7 @@ use crate::plant::{BusKind, NetworkBuilder};
 
 use super::super::cct::Reclosing;
 
-/// A design constant of synthesis.md §1, set for every machine of the design file.
+/// A design constant of docs/theory.md §1, set for every machine of the design file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DesignConstant {
     Epsilon,
