@@ -13,7 +13,7 @@
 //! - [`sweep`]: a grid over two parameters — fault location, fault duration, operating point,
 //!   network reactance scale, design constants — of the stability verdict or the CCT, in
 //!   parallel and deterministic;
-//! - [`certify`]: the dissipation certificate of [`crate::certificate`] along a run, summarised.
+//! - [`certify`](mod@certify): the dissipation certificate of [`crate::certificate`] along a run, summarised.
 //!
 //! Every error names the file, the key and the problem ([`AnalysisError`]).
 
