@@ -7,9 +7,10 @@
 //! [`Display`](fmt::Display) is the human report of `pgdsl design`, its [`Serialize`] the
 //! `--json` object.
 //!
-//! For the excitation loop the derived gains of (49) are shown beside the printed (94), with
-//! the structural constants (K1, C, M, S) of the law both as the design gives them and as the
-//! printed numbers imply them: the explanation of `docs/theory.md` §6, computed.
+//! For the excitation loop the derived gains of (49) are shown beside the file's printed gains
+//! (the paper's (94)), with the structural constants (K1, C, M, S) of the law both as the design
+//! gives them and as the printed numbers imply them — numbers computed from the file; the
+//! argument about (94) is in `docs/theory.md` §6.
 
 use std::f64::consts::PI;
 use std::fmt;
@@ -19,7 +20,7 @@ use pgdsl::{Plan, Subsystem, SubsystemSolution, Weighting};
 use serde::Serialize;
 use serde::ser::{SerializeMap, Serializer};
 use systems::cases::ControlLoop;
-use systems::design_file::{DesignFile, DesignFileError, DesignedLoop, Machine, loop_name};
+use systems::design_file::{DesignFile, DesignFileError, Machine, loop_name};
 use systems::models::Excitation;
 
 /// Relative step of the central differences for ∂u/∂x at the origin: `h_k = step·max(|x_k|, 1)`.
@@ -184,7 +185,7 @@ impl DesignReport {
             .map(|((m, s), c)| subsystem(m, s, *c, designed.ops()))
             .collect();
         let mut explanation_94 = None;
-        if let DesignedLoop::Excitation(d) = &designed {
+        if let Some(d) = designed.excitation() {
             for (k, sub) in subsystems.iter_mut().enumerate() {
                 sub.printed = printed_gains(&file.machines[k], &d.plans[k], &d.controllers[k], sub);
             }
@@ -303,11 +304,13 @@ fn printed_gains(m: &Machine, plan: &Plan, c: &Excitation, sub: &SubsystemReport
     let (gd, gw, gp) = (printed[0], printed[1], printed[2]);
     let ckm = gd / (b * p12);
     let k1 = (gw - b * p22 * ckm) / (b * (p12 - a * p22));
-    let c_implied = -gp + inv_t_d0 - g.epsilon * b * b * p22;
+    // The closed form solved for (K1, C, M) given S = 1: g_ω/g_δ gives K1, then g_P gives C,
+    // then g_δ gives M.
+    let c_implied = -gp + inv_t_d0 - k1 * b * b * p22;
     let structure_implied_by_94 = Structure {
         k1,
         c: c_implied,
-        m: ckm - c_implied * g.epsilon,
+        m: ckm - c_implied * k1,
         s: 1.0,
     };
     let names = c.info().states;
@@ -336,8 +339,10 @@ fn span(values: impl Iterator<Item = f64>, decimals: usize) -> String {
     if lo == hi { lo } else { format!("{lo}–{hi}") }
 }
 
-/// The analysis of `docs/theory.md` §6, "The printed excitation gains (94) are not
-/// reproducible from (49)/(54)", with this file's numbers.
+/// The printed linear gains beside the derived law, with this file's numbers only: the
+/// structural constants of both and how far apart they are. The argument that no design
+/// constants reproduce the paper's (94) is in `docs/theory.md` §6; the report states only what
+/// it computed from the file.
 fn explain_94(printed: &[&PrintedGains], controllers: &[Excitation]) -> String {
     let implied =
         |f: fn(&Structure) -> f64, d| span(printed.iter().map(|p| f(&p.structure_implied_by_94)), d);
@@ -345,21 +350,29 @@ fn explain_94(printed: &[&PrintedGains], controllers: &[Excitation]) -> String {
     let eps = span(controllers.iter().map(|c| c.gains.epsilon), 2);
     let phi = span(controllers.iter().map(|c| c.phi_p), 2);
     let c0 = span(printed.iter().map(|p| p.c_without_sigma), 2);
+    let ratios: Vec<f64> = printed
+        .iter()
+        .flat_map(|p| p.gain_ratios.0.iter().map(|(_, r)| *r))
+        .collect();
+    let (lo, hi) = ratios
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+            (lo.min(*r), hi.max(*r))
+        });
+    // Printed to four decimals: within that, the printed gains are the derived law's.
+    let verdict = if ratios.iter().all(|r| (r - 1.0).abs() < 1e-3) {
+        "The printed gains are those of the derived law (every ratio within 1e-3 of 1).".to_string()
+    } else {
+        format!("The printed gains are not those of the derived law: derived/printed = {lo:.3} … {hi:.3}.")
+    };
     format!(
-        "Why the derived gains differ from the printed (94) (docs/theory.md §6):\n  \
+        "The derived law beside the printed gains of this file (docs/theory.md §3, §6):\n  \
          With φ' constant the law (49) is linear in the state,\n    \
          v_f = S·{{−C ξ~ − M s + ξ/T'd0 + (∂ξ*/∂z)(Az + Bξ)}},  ξ* = −K1 s,  s = BᵀPz,\n  \
-         with three structural constants K1 = ε + φ'k0²/(2τ), C = c + ½Σρ + σ²/(2τ), M = φ', and\n  \
-         S = T'd0 because v_f enters (33) as v_f/T'd0. The derived law has K1 = {k1d}, C = {cd},\n  \
-         M = {md}, S = T'd0 = {sd}.\n  \
-         Read back from the printed numbers (with S = 1): the ratio g_ω/g_δ forces K1 = {k1i} ≈ ε = {eps},\n  \
-         which rules out the T'd0 factor and the φ'k0²/(2τ) part of ξ*; then g_P forces C = {ci}, which\n  \
-         rules out the σ²/(2τ) term yet exceeds c + ½Σρ = {c0}; and g_δ forces M = {mi} where (54) gives\n  \
-         φ' = {phi}. No combination of the design constants gives these (C, M): (94) cannot be\n  \
-         reproduced from (49)/(54).\n  \
-         pgdsl computes the derived law (49) exactly, with the T'd0 factor and all terms (they make the\n  \
-         dissipation inequality (50) hold for the model (33)); (94) is reported as data beside it and can\n  \
-         be simulated as a plain linear law for comparison.\n",
+         with K1 = ε + φ'k0²/(2τ), C = c + ½Σρ + σ²/(2τ), M = φ' and S = T'd0 (v_f enters (33) as v_f/T'd0).\n  \
+         Derived:                     K1 = {k1d}, C = {cd}, M = {md}, S = {sd}   (ε = {eps}, c + ½Σρ = {c0}, φ' = {phi}).\n  \
+         Implied by the printed gains: K1 = {k1i}, C = {ci}, M = {mi}, S = 1 (read back with S = 1).\n  \
+         {verdict}\n",
         k1d = derived(|s| s.k1, 4),
         cd = derived(|s| s.c, 4),
         md = derived(|s| s.m, 2),

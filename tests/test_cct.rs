@@ -7,10 +7,11 @@
 use std::path::{Path, PathBuf};
 
 use systems::analysis::{
-    Cct, CctOptions, CctStatus, ClearingSequence, Designs, Prepared, Reclosing, case_cct, controls,
-    critical_clearing_time, prepare,
+    Cct, CctOptions, CctStatus, ClearingSequence, Prepared, Reclosing, case_cct, controls,
+    critical_clearing_time, design, prepare,
 };
 use systems::cases::{Case, ControlLoop, ControllerKind, FaultPlace, LineReading, paper_case};
+use systems::design_file::DesignedLoop;
 use systems::plant::{
     EventAction, LossOfSynchronism, MachineControl, Outcome, Scenario, SimOptions, simulate,
 };
@@ -51,14 +52,7 @@ fn critical_angle(p_m: f64, p_f: f64, p_post: f64, delta0: f64) -> f64 {
 
 fn smib_cct(case: &Case) -> (Prepared, Cct) {
     let p = prepare(case, LineReading::Single).unwrap();
-    let cct = case_cct(
-        case,
-        &p,
-        ControllerKind::OpenLoop,
-        &Designs::default(),
-        &CctOptions::default(),
-    )
-    .unwrap();
+    let cct = case_cct(case, &p, ControllerKind::OpenLoop, None, &CctOptions::default()).unwrap();
     (p, cct)
 }
 
@@ -263,9 +257,9 @@ fn the_bracket_is_checked_and_non_monotonicity_reported() {
 
 /// `∂u/∂x_k` of subsystem `i`'s generated law at the origin, by a step deep inside its linear
 /// region (the steam-valve law saturates beyond nanoradians).
-fn law_slope(designs: &Designs, i: usize, k: usize) -> f64 {
+fn law_slope(design: &DesignedLoop, i: usize, k: usize) -> f64 {
     const H: f64 = 1e-13;
-    match (&designs.excitation, &designs.steam_valve) {
+    match (design.excitation(), design.steam_valve()) {
         (Some(d), _) => {
             let mut x = [0.0; 3];
             x[k] = H;
@@ -284,7 +278,7 @@ fn law_slope(designs: &Designs, i: usize, k: usize) -> f64 {
 /// of step never swings back (ω > 0) between the fault and the loss.
 fn first_swing_loss(case: &Case, p: &Prepared, duration: f64) -> bool {
     let seq = ClearingSequence::from_study(case, &p.study, Reclosing::default()).unwrap();
-    let open = controls(case, p, ControllerKind::OpenLoop, &Designs::default()).unwrap();
+    let open = controls(case, p, ControllerKind::OpenLoop, None).unwrap();
     let run = simulate(
         &p.study.plant,
         &p.op,
@@ -330,24 +324,24 @@ fn closed_loop_cct_exceeds_open_loop_where_the_physics_says_so() {
     println!("case   reading  derived CCT s   open-loop CCT s   asserted");
     for k in 1..=5 {
         let case = paper_case(k).unwrap();
-        let designs = Designs::load(&case, &[ControllerKind::Derived]).unwrap();
+        let the_design = design(&case, &[ControllerKind::Derived]).unwrap().unwrap();
         for reading in READINGS {
             let p = prepare(&case, reading).unwrap();
-            let derived = case_cct(&case, &p, ControllerKind::Derived, &designs, &options).unwrap();
-            let open = case_cct(&case, &p, ControllerKind::OpenLoop, &designs, &options).unwrap();
+            let derived = case_cct(&case, &p, ControllerKind::Derived, Some(&the_design), &options).unwrap();
+            let open = case_cct(&case, &p, ControllerKind::OpenLoop, None, &options).unwrap();
             let lower = |c: &Cct| c.cct.unwrap_or(0.0);
             let (premise, why) = match case.control_loop {
                 ControlLoop::Excitation => {
                     let forcing = (0..2).all(|i| {
-                        law_slope(&designs, i, 0) > 0.0
-                            && law_slope(&designs, i, 1) > 0.0
-                            && law_slope(&designs, i, 2) < 0.0
+                        law_slope(&the_design, i, 0) > 0.0
+                            && law_slope(&the_design, i, 1) > 0.0
+                            && law_slope(&the_design, i, 2) < 0.0
                     });
                     (forcing, "field forcing")
                 }
                 ControlLoop::SteamValve => {
-                    let closes =
-                        (0..2).all(|i| law_slope(&designs, i, 0) < 0.0 && law_slope(&designs, i, 1) < 0.0);
+                    let closes = (0..2)
+                        .all(|i| law_slope(&the_design, i, 0) < 0.0 && law_slope(&the_design, i, 1) < 0.0);
                     let first = open.unstable_from.is_some_and(|d| first_swing_loss(&case, &p, d));
                     (
                         closes && first,

@@ -43,7 +43,16 @@ fn s(p: &Path) -> &str {
 #[test]
 fn design_prints_its_report() {
     let v = json(&["design", "data/design/paper_excitation.toml", "--json"]);
-    assert!(v.is_object());
+    assert_eq!(v["loop"], "excitation");
+    let subsystems = v["subsystems"].as_array().unwrap();
+    assert_eq!(subsystems.len(), 2);
+    // P of (93) to the printed four decimals, and μ·2π of (60) = 0.625 (printed 0.63).
+    let p = &subsystems[0]["P"];
+    for (got, want) in [(&p[0][0], 0.8043), (&p[0][1], 0.0043), (&p[1][1], 0.0043)] {
+        assert!((got.as_f64().unwrap() - want).abs() < 0.5e-4, "{got} vs {want}");
+    }
+    let mu = v["mu"]["paper"].as_f64().unwrap() * 2.0 * std::f64::consts::PI;
+    assert!((mu - 0.625).abs() < 5e-4, "μ·2π = {mu}");
 }
 
 #[test]

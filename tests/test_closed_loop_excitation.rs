@@ -249,15 +249,13 @@ fn each_controller_uses_only_its_own_measurements() {
 fn mismatched_designs_are_typed_errors() {
     let case = paper_case(2).unwrap();
     let (study, op) = prepared(&case, LineReading::Single);
-    let file = systems::design_file::PAPER_EXCITATION.load().unwrap();
-    let mut inputs = file.inputs::<systems::models::Excitation>().unwrap();
-    inputs.truncate(1);
-    for b in inputs.iter_mut().map(|i| &mut i.2) {
-        b.gamma1.truncate(1);
-        b.gamma2.truncate(1);
+    let mut file = systems::design_file::PAPER_EXCITATION.load().unwrap();
+    file.machines.truncate(1);
+    for m in &mut file.machines {
+        m.bounds.values_mut().for_each(|b| b.truncate(1));
     }
-    let one = pgdsl::interconnect::<systems::models::Excitation>(&inputs).unwrap();
-    let err = excitation_controls(
+    let one = file.design().unwrap();
+    let err = derived_controls(
         &one,
         &study.plant,
         &op,
@@ -274,9 +272,9 @@ fn mismatched_designs_are_typed_errors() {
         }
     );
 
-    let design = paper_excitation_design().unwrap();
+    let design = paper_design(ControlLoop::Excitation).unwrap();
     let heavier = study.plant.with_machine_data(|m| m.h *= 1.1).unwrap();
-    let err = excitation_controls(
+    let err = derived_controls(
         &design,
         &heavier,
         &op,
@@ -298,7 +296,7 @@ fn mismatched_designs_are_typed_errors() {
     );
     assert!(err.to_string().contains("gen1"), "{err}");
     assert!(
-        excitation_controls(
+        derived_controls(
             &design,
             &heavier,
             &op,
@@ -308,9 +306,9 @@ fn mismatched_designs_are_typed_errors() {
         .is_ok()
     );
 
-    let valve = paper_steam_valve_design().unwrap();
+    let valve = paper_design(ControlLoop::SteamValve).unwrap();
     let slower = study.plant.with_machine_data(|m| m.t_m = 0.5).unwrap();
-    let err = steam_valve_controls(
+    let err = derived_controls(
         &valve,
         &slower,
         &op,
@@ -323,7 +321,7 @@ fn mismatched_designs_are_typed_errors() {
         matches!(err, ControllerError::ParameterMismatch { parameter: "t_m", .. }),
         "{err}"
     );
-    let err = steam_valve_controls(
+    let err = derived_controls(
         &valve,
         &study.plant,
         &op,

@@ -223,17 +223,48 @@ fn derived_excitation_gains_are_the_closed_form_not_94() {
     }
     let human = report.to_string();
     for phrase in [
-        "Why the derived gains differ from the printed (94)",
+        "The derived law beside the printed gains of this file",
         "printed (94)",
         "derived/printed",
-        "the ratio g_ω/g_δ forces K1",
-        "rules out the T'd0 factor",
-        "rules out the σ²/(2τ) term",
-        "No combination of the design constants gives these (C, M)",
-        "pgdsl computes the derived law (49) exactly",
+        "Implied by the printed gains: K1 = ",
+        "The printed gains are not those of the derived law: derived/printed = ",
     ] {
         assert!(human.contains(phrase), "missing `{phrase}` in\n{human}");
     }
+}
+
+/// The report states what it computed, not a conclusion fixed in advance: a design file that
+/// prints the derived law's own gains is told that they are the derived law's, and the
+/// structure read back from them is the derived one.
+#[test]
+fn the_report_of_printed_gains_equal_to_the_derived_law_says_so() {
+    let (mut file, report) = report(PAPER_EXCITATION);
+    for (m, s) in file.machines.iter_mut().zip(&report.subsystems) {
+        let derived: Vec<f64> = s.gains.as_ref().unwrap().0.iter().map(|(_, g)| *g).collect();
+        // The read-back assumes S = 1: the derived law divided by S = T'd0.
+        m.printed.gains = Some(derived.iter().map(|g| g / m.table1.t_d0.unwrap()).collect());
+    }
+    let unscaled = DesignReport::new(&file).unwrap();
+    let human = unscaled.to_string();
+    assert!(
+        human.contains("The printed gains are not those of the derived law"),
+        "T'd0 times off: {human}"
+    );
+    for s in &unscaled.subsystems {
+        let p = s.printed.as_ref().unwrap();
+        let (d, i) = (&p.structure_derived, &p.structure_implied_by_94);
+        assert!((d.k1 - i.k1).abs() < 1e-9 * d.k1, "K1 {} vs {}", d.k1, i.k1);
+        assert!((d.c - i.c).abs() < 1e-9 * d.c, "C {} vs {}", d.c, i.c);
+        assert!((d.m - i.m).abs() < 1e-9 * d.m, "M {} vs {}", d.m, i.m);
+    }
+    for (m, s) in file.machines.iter_mut().zip(&report.subsystems) {
+        m.printed.gains = Some(s.gains.as_ref().unwrap().0.iter().map(|(_, g)| *g).collect());
+    }
+    let same = DesignReport::new(&file).unwrap().to_string();
+    assert!(
+        same.contains("The printed gains are those of the derived law"),
+        "{same}"
+    );
 }
 
 #[test]

@@ -200,7 +200,8 @@ fn generated_law_equals_closed_form_on_random_parameters() {
 #[test]
 fn printed_gains_94_differ_from_the_derived_law() {
     let d = paper_excitation_designed();
-    let printed = systems::cases::paper::printed_excitation_gains_94();
+    let file = systems::design_file::PAPER_EXCITATION.load().unwrap();
+    let printed = file.printed_gains().expect("the paper's design file prints (94)");
     for (c, p) in d.controllers.iter().zip(printed) {
         let g = gains(c);
         println!("derived {g:.2?} vs printed (94) {p:?}");

@@ -254,12 +254,13 @@ fn inverse_transform_62_linearizes_the_electrical_power() {
             .unwrap()
             .with_saturation(false);
         let op = plant.initialize(&study.setpoints).unwrap();
-        let gains = systems::cases::paper::printed_excitation_gains_94();
+        let file = systems::design_file::PAPER_EXCITATION.load().unwrap();
+        let gains = file.printed_gains().expect("the paper's design file prints (94)");
         let controls: Vec<_> = (0..2)
             .map(|i| {
                 MachineControl::excitation(
                     Box::new(ExcitationAdapter::new(
-                        linear_excitation_law(gains[i]),
+                        linear_excitation_law(gains[i].try_into().unwrap()),
                         &plant.machines()[i],
                         &op.machines[i],
                     )),

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use systems::analysis::{AnalysisError, Designs, controls, prepare};
+use systems::analysis::{AnalysisError, controls, design, prepare};
 use systems::cases::{Case, LineReading, paper_case_path};
 
 const FILE: &str = "edited/scenario.toml";
@@ -18,11 +18,11 @@ fn case_text(k: usize) -> String {
 /// of each reading, the design, the controls of each controller.
 fn run_stages(text: &str) -> Result<(), AnalysisError> {
     let case = Case::parse(text, Path::new(FILE))?;
-    let designs = Designs::load(&case, &case.controller.run)?;
+    let design = design(&case, &case.controller.run)?;
     for &reading in &case.readings {
         let prepared = prepare(&case, reading)?;
         for &kind in &case.controller.run {
-            controls(&case, &prepared, kind, &designs)?;
+            controls(&case, &prepared, kind, design.as_ref())?;
         }
     }
     Ok(())
@@ -77,6 +77,13 @@ fn missing_machines_are_named() {
         "evaluation = \"continuous\"",
         &format!("evaluation = \"continuous\"\ndesign = \"{}\"", path.display()),
     );
+    // The printed law of that file is for one machine: rejected at load.
+    error(
+        &text,
+        "`controller.run[1]`",
+        "\"printed94\" is printed for 1 machines",
+    );
+    let text = text.replace("\"printed94\", ", "");
     error(
         &text,
         "`controller.design`",

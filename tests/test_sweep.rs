@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use systems::analysis::{AnalysisError, CctOptions, CellOutcome, Designs, Metric, Sweep, case_cct, prepare};
+use systems::analysis::{AnalysisError, CctOptions, CellOutcome, Metric, Sweep, case_cct, prepare};
 use systems::cases::{Case, ControllerKind, LineReading};
 
 /// A sweep file "written" in `data/sweeps/`, so its relative scenario paths resolve there.
@@ -101,7 +101,7 @@ values = [0.8, 1.0, 1.2]
             &scaled,
             &p,
             ControllerKind::OpenLoop,
-            &Designs::default(),
+            None,
             &CctOptions::default(),
         )
         .unwrap();

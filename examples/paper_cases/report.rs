@@ -1,10 +1,9 @@
 //! The summary of the main runs: one JSON object (`--json`) or a table.
 
+use pgdsl_suite::scenario::RunOutput;
 use serde_json::{Value, json};
 use systems::cases::{Case, ControlLoop};
 use systems::plant::{Evaluation, MachineMetrics, OperatingPoint, RunMetrics, ValveLimits};
-
-use super::{ControllerChoice, Run};
 
 /// Per machine: the operating point (computed and printed `δ0`, `E'_q0`, `E_f0`, …) and the
 /// run's metrics.
@@ -42,7 +41,7 @@ fn machines(case: &Case, op: &OperatingPoint, metrics: &RunMetrics) -> Value {
 }
 
 /// The whole report: `{ "cases": [{ …, "runs": [{ …, "machines": [ … ] }] }], … }`.
-pub fn json(cases: &[(Case, Vec<Run>)], choices: &[ControllerChoice<'_>], total: f64) -> Value {
+pub fn json(cases: &[(Case, Vec<RunOutput>)], total: f64) -> Value {
     let cases: Vec<Value> = cases
         .iter()
         .map(|(case, runs)| {
@@ -51,15 +50,14 @@ pub fn json(cases: &[(Case, Vec<Run>)], choices: &[ControllerChoice<'_>], total:
                 "title": case.title,
                 "control_loop": case.control_loop,
                 "horizon_s": case.horizon,
-                "runs": runs.iter().map(|r| {
-                    let choice = &choices[r.choice];
+                "runs": runs.iter().map(|RunOutput { run: r, op, .. }| {
                     let valve = (case.control_loop == ControlLoop::SteamValve)
-                        .then(|| r.valves.iter().copied().map(limits).collect::<Vec<_>>());
+                        .then(|| r.valve_limits.iter().copied().map(limits).collect::<Vec<_>>());
                     json!({
                         "reading": r.reading,
-                        "controller": choice.name,
-                        "label": choice.label,
-                        "closed_loop": choice.derived,
+                        "controller": r.controller.name(),
+                        "label": r.controller.label(case.control_loop, case.controller.evaluation),
+                        "closed_loop": r.controller.is_derived(),
                         "stable": r.metrics.stable,
                         "settled": r.metrics.settled,
                         "lost_synchronism": r.metrics.lost_synchronism,
@@ -67,8 +65,8 @@ pub fn json(cases: &[(Case, Vec<Run>)], choices: &[ControllerChoice<'_>], total:
                         "t_final_s": r.metrics.t_final,
                         "sampling_period_s": r.evaluation.and_then(period),
                         "valve_limits": valve,
-                        "machines": machines(case, &r.op, &r.metrics),
-                        "wall_time_s": r.seconds,
+                        "machines": machines(case, op, &r.metrics),
+                        "wall_time_s": r.wall_time_s,
                     })
                 }).collect::<Vec<_>>(),
             })
@@ -96,14 +94,6 @@ pub fn period(e: Evaluation) -> Option<f64> {
     }
 }
 
-pub fn verdict(m: &RunMetrics) -> String {
-    match &m.lost_synchronism {
-        Some(l) => format!("lost g{} {:.3}s", l.machine + 1, l.t),
-        None if m.settled => "held, settled".into(),
-        None => "held, unsettled".into(),
-    }
-}
-
 /// `a/b` over the machines.
 pub fn per_machine(m: &RunMetrics, f: fn(&MachineMetrics) -> f64, digits: usize) -> String {
     m.machines
@@ -113,7 +103,7 @@ pub fn per_machine(m: &RunMetrics, f: fn(&MachineMetrics) -> f64, digits: usize)
         .join("/")
 }
 
-pub fn table(cases: &[(Case, Vec<Run>)], choices: &[ControllerChoice<'_>], total: f64) {
+pub fn table(cases: &[(Case, Vec<RunOutput>)], total: f64) {
     println!(
         "{:<6} {:<7} {:<13} {:<26} {:<15} {:>13} {:>12} {:>8} {:>13} {:>13} {:>10} {:>8}",
         "case",
@@ -130,19 +120,19 @@ pub fn table(cases: &[(Case, Vec<Run>)], choices: &[ControllerChoice<'_>], total
         "wall ms"
     );
     for (case, runs) in cases {
-        for r in runs {
-            let d0: Vec<String> =
-                r.op.machines
-                    .iter()
-                    .zip(&case.printed_delta0_deg)
-                    .map(|(m, p)| {
-                        format!(
-                            "{:.2}({})",
-                            m.delta0.to_degrees(),
-                            p.map_or("-".into(), |p| format!("{p}"))
-                        )
-                    })
-                    .collect();
+        for RunOutput { run: r, op, .. } in runs {
+            let d0: Vec<String> = op
+                .machines
+                .iter()
+                .zip(&case.printed_delta0_deg)
+                .map(|(m, p)| {
+                    format!(
+                        "{:.2}({})",
+                        m.delta0.to_degrees(),
+                        p.map_or("-".into(), |p| format!("{p}"))
+                    )
+                })
+                .collect();
             let m = &r.metrics;
             // Time on the loop's input limit: E_f for excitation, the valve stops otherwise.
             let limit: fn(&MachineMetrics) -> f64 = match case.control_loop {
@@ -153,9 +143,9 @@ pub fn table(cases: &[(Case, Vec<Run>)], choices: &[ControllerChoice<'_>], total
                 "{:<6} {:<7} {:<13} {:<26} {:<15} {:>13} {:>12} {:>8} {:>13} {:>13} {:>10} {:>8.1}",
                 case.name,
                 r.reading.name(),
-                choices[r.choice].name,
+                r.controller.name(),
                 d0.join(" "),
-                verdict(m),
+                m.verdict(),
                 per_machine(m, |x| x.max_abs_delta_dev_deg, 1),
                 per_machine(m, |x| x.max_abs_omega, 2),
                 m.settling_time
@@ -164,7 +154,7 @@ pub fn table(cases: &[(Case, Vec<Run>)], choices: &[ControllerChoice<'_>], total
                 per_machine(m, |x| x.final_delta_offset_deg, 2),
                 per_machine(m, |x| x.final_omega, 3),
                 per_machine(m, limit, 2),
-                r.seconds * 1e3,
+                r.wall_time_s * 1e3,
             );
         }
     }

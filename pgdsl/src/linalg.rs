@@ -146,7 +146,7 @@ fn eigen_iteration_cap(n: usize) -> usize {
 ///
 /// `m` must be square, non-empty, finite and symmetric to [`SYMMETRY_RTOL`]; it is symmetrized
 /// before the decomposition so that the rounding-level asymmetry cannot leak into the result.
-/// Used for λmin(Q), λmax(P) of the domination step (synthesis §2, step r+1).
+/// Used for λmin(Q), λmax(P) of the domination step (docs/theory.md §2, step r+1).
 pub fn symmetric_eigen_range(m: &DMatrix<f64>) -> Result<(f64, f64), LinalgError> {
     const NAME: &str = "matrix";
     check_square(NAME, m)?;

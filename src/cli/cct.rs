@@ -7,10 +7,10 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use serde::Serialize;
-use systems::analysis::{Cct, CctOptions, CctStatus, Designs, Reclosing, case_cct, prepare};
+use systems::analysis::{Cct, CctOptions, CctStatus, Reclosing, case_cct, design, prepare};
 use systems::cases::{Case, ControllerKind, LineReading};
 
-use super::{CliError, controller_kinds};
+use super::{CliError, selected};
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum ReclosingArg {
@@ -65,9 +65,8 @@ struct Report<'a> {
 }
 
 pub fn run(args: &CctArgs, out: &mut impl Write) -> Result<(), CliError> {
-    let case = Case::load(&args.scenario)?;
-    let kinds = controller_kinds(&case, &args.controllers)?;
-    let designs = Designs::load(&case, &kinds)?;
+    let case = selected(Case::load(&args.scenario)?, &args.controllers)?;
+    let design = design(&case, &case.controller.run)?;
     let options = CctOptions {
         tolerance: args.tol,
         upper: args.upper,
@@ -83,9 +82,9 @@ pub fn run(args: &CctArgs, out: &mut impl Write) -> Result<(), CliError> {
     let mut rows = Vec::new();
     for &reading in &case.readings {
         let prepared = prepare(&case, reading)?;
-        for &controller in &kinds {
+        for &controller in &case.controller.run {
             let started = Instant::now();
-            let cct = case_cct(&case, &prepared, controller, &designs, &options)?;
+            let cct = case_cct(&case, &prepared, controller, design.as_ref(), &options)?;
             rows.push(Row {
                 reading,
                 controller,

@@ -7,13 +7,13 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
-use pgdsl_suite::plot::{ControlSignal, Figure, FigureRun, write_figure};
+use pgdsl_suite::scenario::{Outputs, RunOutput, run_scenario};
 use serde::Serialize;
-use systems::analysis::{CertificateSummary, Designs, Run, certify, prepare, simulate_case};
+use systems::analysis::{CertificateSummary, Run};
 use systems::cases::{Case, ControlLoop, ControllerKind, LineReading};
 use systems::plant::{LossOfSynchronism, MachineMetrics};
 
-use super::{CliError, controller_kinds, label, output_dir, per_machine, write_file};
+use super::{CliError, label, output_dir, per_machine, selected};
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -28,7 +28,7 @@ pub struct SimulateArgs {
     /// Check the design's dissipation certificate along every run of the derived law.
     #[arg(long)]
     certificate: bool,
-    /// Run this controller (derived, printed94, droop, open_loop) instead of the scenario's
+    /// Run this controller (derived, printed94, droop, derived_ideal, open_loop) instead of the scenario's
     /// `[controller] run`; repeatable.
     #[arg(long = "controller")]
     controllers: Vec<String>,
@@ -53,7 +53,7 @@ struct RunReport<'a> {
     settling_time_s: Option<f64>,
     t_final_s: f64,
     wall_time_s: f64,
-    csv: PathBuf,
+    csv: &'a PathBuf,
     machines: Vec<MachineReport<'a>>,
     certificate: Option<&'a CertificateSummary>,
 }
@@ -66,74 +66,17 @@ struct Report<'a> {
     control_loop: ControlLoop,
     horizon_s: f64,
     runs: Vec<RunReport<'a>>,
-    figures: Vec<PathBuf>,
-}
-
-struct Done {
-    run: Run,
-    delta0_deg: Vec<f64>,
-    csv: PathBuf,
-    certificate: Option<CertificateSummary>,
+    figures: &'a [PathBuf],
 }
 
 pub fn run(args: &SimulateArgs, out: &mut impl Write) -> Result<(), CliError> {
-    let case = Case::load(&args.scenario)?;
-    let kinds = controller_kinds(&case, &args.controllers)?;
-    let designs = Designs::load(&case, &kinds)?;
+    let case = selected(Case::load(&args.scenario)?, &args.controllers)?;
     output_dir(&args.out)?;
-    let mut done = Vec::new();
-    let mut figures = Vec::new();
-    for &reading in &case.readings {
-        let prepared = prepare(&case, reading)?;
-        let first = done.len();
-        for &kind in &kinds {
-            let run = simulate_case(&case, &prepared, kind, &designs, true)?;
-            let csv = args
-                .out
-                .join(format!("{}_{}_{}.csv", case.name, reading.name(), kind.name()));
-            write_file(&csv, |w| run.result.trace.write_csv(w))?;
-            let certificate = if args.certificate {
-                certify(&case, &prepared, &designs, &run)?
-            } else {
-                None
-            };
-            let delta0_deg = prepared
-                .op
-                .machines
-                .iter()
-                .map(|m| m.delta0.to_degrees())
-                .collect();
-            done.push(Done {
-                run,
-                delta0_deg,
-                csv,
-                certificate,
-            });
-        }
-        let labels: Vec<String> = done[first..]
-            .iter()
-            .map(|d| label(&case, d.run.controller))
-            .collect();
-        let fig = Figure {
-            title: format!("{} — faulted line {}", case.title, reading.name()),
-            horizon: case.horizon,
-            control: match case.control_loop {
-                ControlLoop::Excitation => ControlSignal::FieldVoltage,
-                ControlLoop::SteamValve => ControlSignal::ValvePosition,
-            },
-            runs: done[first..]
-                .iter()
-                .zip(&labels)
-                .map(|(d, label)| FigureRun {
-                    label,
-                    trace: &d.run.result.trace,
-                    dashed: d.run.controller == ControllerKind::OpenLoop,
-                })
-                .collect(),
-        };
-        let stem = args.out.join(format!("{}_{}", case.name, reading.name()));
-        figures.extend(write_figure(&fig, &stem)?);
-    }
+    let outputs = Outputs {
+        figures: true,
+        certificate: args.certificate,
+    };
+    let done = run_scenario(&case, &args.out, outputs)?;
     if args.json {
         let report = Report {
             scenario: &case.source,
@@ -141,25 +84,29 @@ pub fn run(args: &SimulateArgs, out: &mut impl Write) -> Result<(), CliError> {
             title: &case.title,
             control_loop: case.control_loop,
             horizon_s: case.horizon,
-            runs: done.iter().map(|d| run_report(&case, d)).collect(),
-            figures,
+            runs: done.runs.iter().map(|d| run_report(&case, d)).collect(),
+            figures: &done.figures,
         };
         serde_json::to_writer_pretty(&mut *out, &report)?;
         writeln!(out)?;
         return Ok(());
     }
-    table(out, &case, &done)?;
+    table(out, &case, &done.runs)?;
     if args.certificate {
-        certificate_table(out, &done)?;
+        certificate_table(out, &done.runs)?;
     }
-    writeln!(out, "wrote {} CSV file(s) and {}", done.len(), {
-        let names: Vec<String> = figures.iter().map(|p| p.display().to_string()).collect();
+    writeln!(out, "wrote {} CSV file(s) and {}", done.runs.len(), {
+        let names: Vec<String> = done.figures.iter().map(|p| p.display().to_string()).collect();
         names.join(", ")
     })?;
     Ok(())
 }
 
-fn run_report<'a>(case: &'a Case, d: &'a Done) -> RunReport<'a> {
+fn delta0_deg(d: &RunOutput) -> impl Iterator<Item = f64> + '_ {
+    d.op.machines.iter().map(|m| m.delta0.to_degrees())
+}
+
+fn run_report<'a>(case: &'a Case, d: &'a RunOutput) -> RunReport<'a> {
     let m = &d.run.metrics;
     RunReport {
         reading: d.run.reading,
@@ -171,13 +118,13 @@ fn run_report<'a>(case: &'a Case, d: &'a Done) -> RunReport<'a> {
         settling_time_s: m.settling_time.filter(|_| m.settled),
         t_final_s: m.t_final,
         wall_time_s: d.run.wall_time_s,
-        csv: d.csv.clone(),
+        csv: &d.csv,
         machines: case
             .machines
             .iter()
             .zip(&m.machines)
-            .zip(&d.delta0_deg)
-            .map(|((data, metrics), &delta0_deg)| MachineReport {
+            .zip(delta0_deg(d))
+            .map(|((data, metrics), delta0_deg)| MachineReport {
                 name: &data.name,
                 delta0_deg,
                 metrics,
@@ -196,7 +143,7 @@ fn verdict(run: &Run) -> String {
     }
 }
 
-fn table(out: &mut impl Write, case: &Case, done: &[Done]) -> Result<(), CliError> {
+fn table(out: &mut impl Write, case: &Case, done: &[RunOutput]) -> Result<(), CliError> {
     writeln!(out, "{} ({})", case.title, case.source.display())?;
     writeln!(
         out,
@@ -227,7 +174,7 @@ fn table(out: &mut impl Write, case: &Case, done: &[Done]) -> Result<(), CliErro
             d.run.reading.name(),
             d.run.controller.name(),
             verdict(&d.run),
-            per_machine(d.delta0_deg.iter().copied(), 2),
+            per_machine(delta0_deg(d), 2),
             per_machine(m.machines.iter().map(|x| x.max_abs_delta_dev_deg), 1),
             per_machine(m.machines.iter().map(|x| x.max_abs_omega), 2),
             m.settling_time
@@ -259,7 +206,7 @@ fn intervals(total: f64, list: &[systems::certificate::Interval]) -> String {
     format!("{total:.3} s in {}: {}{more}", list.len(), shown.join(", "))
 }
 
-fn certificate_table(out: &mut impl Write, done: &[Done]) -> Result<(), CliError> {
+fn certificate_table(out: &mut impl Write, done: &[RunOutput]) -> Result<(), CliError> {
     writeln!(out)?;
     writeln!(
         out,

@@ -1,8 +1,9 @@
-//! The generated controllers in the plant: designs from the design files, wired to the plant adapters.
+//! The controllers in the plant: the generated laws of a design, the printed law of a design
+//! file, the droop governor and the open loop, one [`MachineControl`] per machine of a
+//! [`Plant`].
 //!
-//! A design ([`pgdsl::Designed`], e.g. from [`crate::design_file::PAPER_EXCITATION`]) holds one
-//! generated controller per subsystem; this module turns it into one [`MachineControl`] per
-//! machine of a [`Plant`]:
+//! A design ([`DesignedLoop`], e.g. [`paper_design`]) holds one generated controller per
+//! subsystem; [`derived_controls`] wires them to the plant adapters:
 //!
 //! - excitation: the generated `Excitation::control`, the law `v_f` of (49) in
 //!   `x = [δ − δ0, ω, P_e − P_m0]`, through the inverse transform (62) of
@@ -29,11 +30,14 @@
 use pgdsl::Designed;
 use thiserror::Error;
 
-use crate::design_file::{DesignFileError, PAPER_EXCITATION, PAPER_STEAM_VALVE};
-use crate::models::{Excitation, ExcitationParams, SteamValve, SteamValveParams};
+use crate::design_file::{
+    ControlLoop, DerivedLaw, DesignFile, DesignFileError, DesignedLoop, LoopModel, PAPER_EXCITATION,
+    PAPER_STEAM_VALVE, Table1,
+};
+use crate::models::{Excitation, SteamValve};
 use crate::plant::{
-    Evaluation, ExcitationAdapter, MachineControl, MachineData, MachineOperatingPoint, OperatingPoint, Plant,
-    ValveAdapter,
+    ConstantCommand, Evaluation, ExcitationAdapter, MachineControl, MachineData, OperatingPoint, Plant,
+    ValveAdapter, linear_excitation_law,
 };
 
 /// Why a design cannot be put on a plant.
@@ -56,6 +60,10 @@ pub enum ControllerError {
     },
     #[error("the sampling period must be positive and finite, got {period} s")]
     InvalidPeriod { period: f64 },
+    #[error("the design file prints no linear gains (`[machines.printed] gains`) for every machine")]
+    NoPrintedGains,
+    #[error("the printed gains of machine #{machine} have {got} entries, the excitation law needs 3")]
+    PrintedGainCount { machine: usize, got: usize },
 }
 
 /// How strictly the design's model parameters must match the plant's machine data.
@@ -71,6 +79,19 @@ pub enum ParameterCheck {
 /// Relative tolerance of [`ParameterCheck::Exact`].
 const PARAMETER_RTOL: f64 = 1e-9;
 
+/// The paper's design of `control_loop` (Section 5.1 or 5.2) from `data/design/`.
+pub fn paper_design(control_loop: ControlLoop) -> Result<DesignedLoop, DesignFileError> {
+    paper_design_file(control_loop)?.design()
+}
+
+/// The paper's design file of `control_loop`, as shipped in `data/design/`.
+pub fn paper_design_file(control_loop: ControlLoop) -> Result<DesignFile, DesignFileError> {
+    match control_loop {
+        ControlLoop::Excitation => PAPER_EXCITATION.load(),
+        ControlLoop::SteamValve => PAPER_STEAM_VALVE.load(),
+    }
+}
+
 /// The paper's excitation design (Section 5.1) from `data/design/paper_excitation.toml`.
 pub fn paper_excitation_design() -> Result<Designed<Excitation>, DesignFileError> {
     PAPER_EXCITATION.load()?.interconnect::<Excitation>()
@@ -81,68 +102,87 @@ pub fn paper_steam_valve_design() -> Result<Designed<SteamValve>, DesignFileErro
     PAPER_STEAM_VALVE.load()?.interconnect::<SteamValve>()
 }
 
-/// One `MachineControl` per machine: the derived excitation law (49) of subsystem `i` on
-/// machine `i` through (62), evaluated as `evaluation`; `P_m` held constant.
-pub fn excitation_controls(
-    design: &Designed<Excitation>,
+/// One `MachineControl` per machine: the derived law of subsystem `i` on machine `i`,
+/// evaluated as `evaluation`:
+///
+/// - excitation: `v_f` of (49) in `x = [δ − δ0, ω, P_e − P_m0]` through (62); `P_m` held;
+/// - steam valve: `u` of (84) in `x = [δ − δ0, ω, P_m − P_m0, X_e − X_e0]`, `P_c = P_c0 + u`
+///   on the plant's valve ([`MachineData::valve_limits`]); `E_f` held at `E_f0`.
+pub fn derived_controls(
+    design: &DesignedLoop,
     plant: &Plant,
     op: &OperatingPoint,
     evaluation: Evaluation,
     check: ParameterCheck,
 ) -> Result<Vec<MachineControl>, ControllerError> {
-    per_machine(design, plant, op, evaluation, check, |controller, machine, m0| {
-        let columns = excitation_columns(&controller.params, machine, plant.omega0());
-        let law = controller.clone();
-        let adapter = ExcitationAdapter::new(Box::new(move |x: &[f64; 3]| law.control(x)), machine, m0);
-        (columns, MachineControl::excitation(Box::new(adapter), evaluation))
+    check_counts(design.file.machines.len(), plant, op, evaluation)?;
+    if check == ParameterCheck::Exact {
+        check_parameters(&design.file, plant)?;
+    }
+    let machines = plant.machines().iter().zip(&op.machines);
+    Ok(match &design.law {
+        DerivedLaw::Excitation(d) => machines
+            .zip(&d.controllers)
+            .map(|((machine, m0), controller)| {
+                let law = controller.clone();
+                let adapter =
+                    ExcitationAdapter::new(Box::new(move |x: &[f64; 3]| law.control(x)), machine, m0);
+                MachineControl::excitation(Box::new(adapter), evaluation)
+            })
+            .collect(),
+        DerivedLaw::SteamValve(d) => machines
+            .zip(&d.controllers)
+            .map(|((_, m0), controller)| {
+                let law = controller.clone();
+                let adapter = ValveAdapter::new(Box::new(move |x: &[f64; 4]| law.control(x)), m0);
+                MachineControl::steam_valve(Box::new(adapter), evaluation)
+            })
+            .collect(),
     })
 }
 
-/// One `MachineControl` per machine: the derived steam-valve law (84) of subsystem `i` on
-/// machine `i`, `P_c = P_c0 + u`, evaluated as `evaluation`; `E_f` held at `E_f0`. The valve
-/// limits are the plant's ([`MachineData::valve_limits`]).
-pub fn steam_valve_controls(
-    design: &Designed<SteamValve>,
+/// One `MachineControl` per machine: the linear excitation law the design file prints
+/// (`[machines.printed] gains`, e.g. (94): `v_f = g_δ (δ − δ0) + g_ω ω + g_P (P_e − P_m0)`)
+/// through (62), evaluated as `evaluation`; `P_m` held. A comparison, not a certified law.
+pub fn printed_excitation_controls(
+    file: &DesignFile,
     plant: &Plant,
     op: &OperatingPoint,
     evaluation: Evaluation,
-    check: ParameterCheck,
 ) -> Result<Vec<MachineControl>, ControllerError> {
-    per_machine(design, plant, op, evaluation, check, |controller, machine, m0| {
-        let columns = steam_valve_columns(&controller.params, machine, plant.omega0());
-        let law = controller.clone();
-        let adapter = ValveAdapter::new(Box::new(move |x: &[f64; 4]| law.control(x)), m0);
-        (
-            columns,
-            MachineControl::steam_valve(Box::new(adapter), evaluation),
-        )
-    })
-}
-
-/// Subsystem `i` of `design` on machine `i`: `build` returns the parameters to compare with the
-/// plant's (under [`ParameterCheck::Exact`]) and the machine's control.
-fn per_machine<M>(
-    design: &Designed<M>,
-    plant: &Plant,
-    op: &OperatingPoint,
-    evaluation: Evaluation,
-    check: ParameterCheck,
-    build: impl Fn(&M, &MachineData, &MachineOperatingPoint) -> (Vec<Column>, MachineControl),
-) -> Result<Vec<MachineControl>, ControllerError> {
-    check_counts(design.controllers.len(), plant, op, evaluation)?;
+    let gains = file.printed_gains().ok_or(ControllerError::NoPrintedGains)?;
+    check_counts(gains.len(), plant, op, evaluation)?;
     plant
         .machines()
         .iter()
         .zip(&op.machines)
-        .zip(&design.controllers)
+        .zip(gains)
         .enumerate()
-        .map(|(i, ((machine, m0), controller))| {
-            let (columns, control) = build(controller, machine, m0);
-            if check == ParameterCheck::Exact {
-                check_parameters(i, machine, columns)?;
-            }
-            Ok(control)
+        .map(|(machine, ((m, m0), g))| {
+            let g: [f64; 3] = g.try_into().map_err(|_| ControllerError::PrintedGainCount {
+                machine,
+                got: g.len(),
+            })?;
+            let adapter = ExcitationAdapter::new(linear_excitation_law(g), m, m0);
+            Ok(MachineControl::excitation(Box::new(adapter), evaluation))
         })
+        .collect()
+}
+
+/// The governor (4)–(5) alone: `P_c = P_c0` held, droop acting.
+pub fn droop_controls(op: &OperatingPoint) -> Vec<MachineControl> {
+    op.machines
+        .iter()
+        .map(|m0| MachineControl::steam_valve(Box::new(ConstantCommand(m0.p_c0)), Evaluation::Continuous))
+        .collect()
+}
+
+/// Constant `E_f = E_f0` and `P_m = P_m0`: the paper's open-loop reference.
+pub fn open_loop_controls(plant: &Plant) -> Vec<MachineControl> {
+    plant
+        .machines()
+        .iter()
+        .map(|_| MachineControl::open_loop())
         .collect()
 }
 
@@ -186,44 +226,44 @@ fn check_counts(
     Ok(())
 }
 
-/// `(name, design value, plant value)` of a parameter the generated law embeds.
-type Column = (&'static str, f64, f64);
-
-/// The parameters the excitation law embeds, design against plant.
-fn excitation_columns(p: &ExcitationParams, m: &MachineData, omega0: f64) -> Vec<Column> {
-    vec![
-        ("h", p.h, m.h),
-        ("d", p.damping, m.d),
-        ("omega0", p.omega0, omega0),
-        ("t_d0", p.t_d0, m.t_d0),
-    ]
-}
-
-/// The parameters the steam-valve law embeds, design against plant.
-fn steam_valve_columns(p: &SteamValveParams, m: &MachineData, omega0: f64) -> Vec<Column> {
-    vec![
-        ("h", p.h, m.h),
-        ("d", p.damping, m.d),
-        ("omega0", p.omega0, omega0),
-        ("t_m", p.t_m, m.t_m),
-        ("k_m", p.k_m, m.k_m),
-        ("t_e", p.t_e, m.t_e),
-        ("r", p.r, m.r),
-        ("k_e", p.k_e, m.k_e),
-    ]
-}
-
-fn check_parameters(i: usize, machine: &MachineData, columns: Vec<Column>) -> Result<(), ControllerError> {
-    for (parameter, design, plant) in columns {
-        if (design - plant).abs() > PARAMETER_RTOL * design.abs().max(plant.abs()) {
-            return Err(ControllerError::ParameterMismatch {
-                machine: i,
-                name: machine.name.clone(),
-                parameter,
-                design,
-                plant,
-            });
+/// The model parameters the generated law embeds — the loop's Table-1 columns and ω0 — of the
+/// design file against the plant's machines (one mapping: [`Table1`] and
+/// [`LoopModel::COLUMNS`]).
+fn check_parameters(file: &DesignFile, plant: &Plant) -> Result<(), ControllerError> {
+    let columns = match file.control_loop {
+        ControlLoop::Excitation => Excitation::COLUMNS,
+        ControlLoop::SteamValve => SteamValve::COLUMNS,
+    };
+    for (i, (row, machine)) in file.machines.iter().zip(plant.machines()).enumerate() {
+        let plant_row = Table1::from(machine);
+        let pairs = row.table1.columns().into_iter().zip(plant_row.columns());
+        let used = pairs.filter(|((name, _), _)| columns.contains(name));
+        let values = used.map(|((name, design), (_, plant))| (name, design, plant));
+        let omega0 = ("omega0", Some(file.omega0), Some(plant.omega0()));
+        for (parameter, design, plant) in values.chain([omega0]) {
+            let (Some(design), Some(plant)) = (design, plant) else {
+                continue;
+            };
+            if (design - plant).abs() > PARAMETER_RTOL * design.abs().max(plant.abs()) {
+                return Err(mismatch(i, machine, parameter, design, plant));
+            }
         }
     }
     Ok(())
+}
+
+fn mismatch(
+    i: usize,
+    machine: &MachineData,
+    parameter: &'static str,
+    design: f64,
+    plant: f64,
+) -> ControllerError {
+    ControllerError::ParameterMismatch {
+        machine: i,
+        name: machine.name.clone(),
+        parameter,
+        design,
+        plant,
+    }
 }

@@ -4,9 +4,10 @@
 
 pub use systems::cases::{Case, FaultPlace, LineReading, Study, paper_case};
 pub use systems::controllers::{
-    ControllerError, EXCITATION_EVALUATION, ParameterCheck, STEAM_VALVE_EVALUATION, excitation_controls,
-    paper_excitation_design, paper_steam_valve_design, steam_valve_controls,
+    ControllerError, EXCITATION_EVALUATION, ParameterCheck, STEAM_VALVE_EVALUATION, derived_controls,
+    paper_design, paper_excitation_design, paper_steam_valve_design,
 };
+pub use systems::design_file::ControlLoop;
 pub use systems::plant::nalgebra::DMatrix;
 pub use systems::plant::{
     Evaluation, FieldController, FieldInput, LocalMeasurement, MachineControl, MachineSample, MetricsOptions,
@@ -35,8 +36,8 @@ pub fn run(study: &Study, op: &OperatingPoint, controls: &[MachineControl]) -> S
 }
 
 pub fn derived_excitation(study: &Study, op: &OperatingPoint) -> Vec<MachineControl> {
-    let design = paper_excitation_design().unwrap();
-    excitation_controls(
+    let design = paper_design(ControlLoop::Excitation).unwrap();
+    derived_controls(
         &design,
         &study.plant,
         op,
@@ -51,8 +52,8 @@ pub fn derived_steam_valve(
     op: &OperatingPoint,
     evaluation: Evaluation,
 ) -> Vec<MachineControl> {
-    let design = paper_steam_valve_design().unwrap();
-    steam_valve_controls(&design, &study.plant, op, evaluation, ParameterCheck::Exact).unwrap()
+    let design = paper_design(ControlLoop::SteamValve).unwrap();
+    derived_controls(&design, &study.plant, op, evaluation, ParameterCheck::Exact).unwrap()
 }
 
 /// A perturbed state around the operating point, every machine and state moved.

@@ -6,7 +6,7 @@
 //!
 //! This is the standard continuous-time algebraic Riccati equation (CARE) with input weight
 //! R = 1/(2ε). Write `S := 2ε B Bᵀ` throughout. The solution is the `P` of `V0 = zᵀPz`
-//! (synthesis §2, step 0); the paper's P matrices of (93) and (101) come back out of
+//! (docs/theory.md §2, step 0); the paper's P matrices of (93) and (101) come back out of
 //! [`solve_riccati`] (see the tests).
 //!
 //! Method (no crate implements it, so it is written here):

@@ -1,10 +1,10 @@
-//! The K∞ weighting functions φ of the domination step (synthesis §2, step r+1), eqs. (54),
+//! The K∞ weighting functions φ of the domination step (docs/theory.md §2, step r+1), eqs. (54),
 //! (87), (88), (90).
 //!
 //! The storage function of subsystem i is `V = φ(V0)`, `V0 = zᵀPz`. Either φ is linear,
 //! `φ(V0) = φ'·V0` (eq. (54): the interconnection bounds have a linear term), or its slope
 //! follows the sin-type bounds, `φ'(V0) = l + K ϖ(η(V0))`, `η(V0) = √(V0/λmax(P))` (eq. (90)),
-//! with the decreasing function ϖ of eq. (87) (as repaired in the spec):
+//! with the decreasing function ϖ of eq. (87) (as repaired in docs/theory.md §6):
 //!
 //! ```text
 //! ϖ(s) = 1 (s = 0),   sin²s / s² (0 < s ≤ π/2),   1/s² (s > π/2).

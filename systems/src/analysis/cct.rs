@@ -36,8 +36,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::AnalysisError;
-use super::run::{Designs, Prepared, context, controls};
+use super::run::{Prepared, context, controls, run_setup};
 use crate::cases::{Case, CaseError, Clearing, ControllerKind, FaultPlace, Study};
+use crate::design_file::DesignedLoop;
 use crate::plant::{
     Disturbance, EventAction, Fault, LineId, LossOfSynchronism, Outcome, Scenario, SimOptions, simulate,
 };
@@ -336,18 +337,19 @@ pub fn case_cct(
     case: &Case,
     prepared: &Prepared,
     kind: ControllerKind,
-    designs: &Designs,
+    design: Option<&DesignedLoop>,
     options: &CctOptions,
 ) -> Result<Cct, AnalysisError> {
     let sequence = ClearingSequence::from_study(case, &prepared.study, options.reclosing)?;
-    let controls = controls(case, prepared, kind, designs)?;
+    let controls = controls(case, prepared, kind, design)?;
+    let (plant, sim) = run_setup(case, prepared, kind)?;
     let sim = SimOptions {
         record_trace: false,
-        ..case.options.clone()
+        ..sim
     };
-    let (plant, op) = (&prepared.study.plant, &prepared.op);
+    let op = &prepared.op;
     critical_clearing_time(&sequence, options, |sc| {
-        simulate(plant, op, &controls, sc, &sim).map(|r| match r.outcome {
+        simulate(&plant, op, &controls, sc, &sim).map(|r| match r.outcome {
             Outcome::Completed => None,
             Outcome::LostSynchronism(l) => Some(l),
         })

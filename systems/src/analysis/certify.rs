@@ -6,9 +6,10 @@
 use serde::Serialize;
 
 use super::AnalysisError;
-use super::run::{Designs, Prepared, Run, context};
-use crate::cases::{Case, ControlLoop, ControllerKind};
+use super::run::{Prepared, Run, context, run_setup};
+use crate::cases::Case;
 use crate::certificate::{self, Certificate, Interval, L2Estimate};
+use crate::design_file::{DerivedLaw, DesignedLoop};
 
 /// One machine's certificate.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -86,18 +87,19 @@ impl CertificateSummary {
     }
 }
 
-/// The certificate along `run` (recorded with a trace); `None` unless the run used the derived
-/// law (only a generated controller carries a certificate).
+/// The certificate along `run` (recorded with a trace); `None` unless the run used a derived
+/// law of `design` (only a generated controller carries a certificate).
 pub fn certify(
     case: &Case,
     prepared: &Prepared,
-    designs: &Designs,
+    design: Option<&DesignedLoop>,
     run: &Run,
 ) -> Result<Option<CertificateSummary>, AnalysisError> {
-    if run.controller != ControllerKind::Derived {
+    let Some(design) = design.filter(|_| run.controller.is_derived()) else {
         return Ok(None);
-    }
-    let (plant, op) = (&prepared.study.plant, &prepared.op);
+    };
+    let (plant, _) = run_setup(case, prepared, run.controller)?;
+    let op = &prepared.op;
     let trace = &run.result.trace;
     let disturbance = &prepared.study.scenario.disturbance;
     let fail = |source| AnalysisError::Certificate {
@@ -105,16 +107,11 @@ pub fn certify(
         context: context(run.reading, run.controller),
         source,
     };
-    let (cert, mu_paper) = match (case.control_loop, &designs.excitation, &designs.steam_valve) {
-        (ControlLoop::Excitation, Some(d), _) => (
-            certificate::excitation(plant, op, d, trace, disturbance).map_err(fail)?,
-            d.solution.mu.paper,
-        ),
-        (ControlLoop::SteamValve, _, Some(d)) => (
-            certificate::steam_valve(plant, op, d, trace, disturbance).map_err(fail)?,
-            d.solution.mu.paper,
-        ),
-        _ => return Ok(None),
+    let cert = match &design.law {
+        DerivedLaw::Excitation(d) => certificate::excitation(&plant, op, d, trace, disturbance),
+        DerivedLaw::SteamValve(d) => certificate::steam_valve(&plant, op, d, trace, disturbance),
     };
+    let mu_paper = design.solution().mu.paper;
+    let cert = cert.map_err(fail)?;
     Ok(Some(CertificateSummary::new(case, cert, mu_paper)))
 }

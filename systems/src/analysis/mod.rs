@@ -4,7 +4,7 @@
 //! A *scenario file* is a case file (`crate::cases`): machines, network, limits, disturbance,
 //! fault sequence, and the optional `[controller]` and `[solver]` sections. The pieces:
 //!
-//! - [`run`]: the designs a scenario's derived law needs ([`Designs`]), one
+//! - [`run`]: the design a scenario's derived law needs ([`design`]), one
 //!   [`MachineControl`](crate::plant::MachineControl) per machine for every
 //!   [`ControllerKind`](crate::cases::ControllerKind), and single runs ([`simulate_case`]);
 //! - [`cct`]: the critical clearing time by bisection on the fault duration, for any fault
@@ -21,14 +21,19 @@ pub mod cct;
 pub mod certify;
 pub mod run;
 pub mod sweep;
+pub mod valve_study;
 
 pub use cct::{
     Cct, CctError, CctOptions, CctStatus, ClearAction, ClearingSequence, Probe, Reclosing, case_cct,
     critical_clearing_time,
 };
 pub use certify::{CertificateSummary, MachineCertificateSummary, certify};
-pub use run::{Designs, Prepared, Run, controls, prepare, simulate_case};
+pub use run::{
+    Prepared, Run, controls, design, ideal_valve_options, prepare, run_setup, simulate_case,
+    simulate_case_from,
+};
 pub use sweep::{Cell, CellOutcome, Metric, Parameter, Sweep, SweepResult};
+pub use valve_study::valve_study;
 
 use std::path::PathBuf;
 

@@ -1,62 +1,27 @@
 //! One run of a scenario file: its study for a reading, the steady state, the controls of a
-//! [`ControllerKind`], and the simulation with the file's solver settings.
+//! [`ControllerKind`], and the simulation with the file's solver settings. Every application
+//! (the command-line tool, the paper's cases, CCTs, sweeps, studies) runs a scenario through
+//! [`simulate_case`] or [`simulate_case_from`].
 
-use std::path::PathBuf;
+use std::borrow::Cow;
 use std::time::Instant;
 
-use pgdsl::Designed;
-
 use super::AnalysisError;
-use crate::cases::{Case, CaseError, ControlLoop, ControllerKind, LineReading, Study, paper};
-use crate::controllers::{excitation_controls, steam_valve_controls};
-use crate::design_file::{DesignFile, PAPER_EXCITATION, PAPER_STEAM_VALVE};
-use crate::models::{Excitation, SteamValve};
+use crate::cases::{Case, CaseError, ControllerKind, LineReading, Study};
+use crate::controllers::{derived_controls, droop_controls, open_loop_controls, printed_excitation_controls};
+use crate::design_file::DesignedLoop;
 use crate::plant::{
-    ConstantCommand, Evaluation, ExcitationAdapter, MachineControl, OperatingPoint, RunMetrics, SimOptions,
-    SimResult, linear_excitation_law, run_metrics, simulate,
+    Evaluation, MachineControl, OperatingPoint, Plant, RunMetrics, SimOptions, SimResult, ValveLimits,
+    run_metrics, simulate_from,
 };
 
-/// The solved design of a scenario's derived law (only the case's loop is designed).
-#[derive(Debug, Clone, Default)]
-pub struct Designs {
-    pub excitation: Option<Designed<Excitation>>,
-    pub steam_valve: Option<Designed<SteamValve>>,
-    /// The design file it came from (for messages).
-    pub source: Option<PathBuf>,
-}
-
-impl Designs {
-    /// The design file of a case's derived law: `controller.design`, or the paper's design of
-    /// the case's loop (`data/design/`).
-    pub fn design_file(case: &Case) -> Result<DesignFile, AnalysisError> {
-        Ok(match (&case.controller.design, case.control_loop) {
-            (Some(path), _) => DesignFile::load(path)?,
-            (None, ControlLoop::Excitation) => PAPER_EXCITATION.load()?,
-            (None, ControlLoop::SteamValve) => PAPER_STEAM_VALVE.load()?,
-        })
+/// The designed loop the scenario's derived controllers need: `controller.design` solved, or
+/// `None` when no derived controller is among `kinds`.
+pub fn design(case: &Case, kinds: &[ControllerKind]) -> Result<Option<DesignedLoop>, AnalysisError> {
+    if !kinds.iter().any(|k| k.is_derived()) {
+        return Ok(None);
     }
-
-    /// The design `kinds` need on `case`: nothing unless [`ControllerKind::Derived`] is among
-    /// them.
-    pub fn load(case: &Case, kinds: &[ControllerKind]) -> Result<Self, AnalysisError> {
-        if !kinds.contains(&ControllerKind::Derived) {
-            return Ok(Self::default());
-        }
-        Self::from_file(case, &Self::design_file(case)?)
-    }
-
-    /// Designs the case's loop from `file` (e.g. with edited design constants).
-    pub fn from_file(case: &Case, file: &DesignFile) -> Result<Self, AnalysisError> {
-        let mut d = Self {
-            source: Some(file.source.clone()),
-            ..Self::default()
-        };
-        match case.control_loop {
-            ControlLoop::Excitation => d.excitation = Some(file.interconnect::<Excitation>()?),
-            ControlLoop::SteamValve => d.steam_valve = Some(file.interconnect::<SteamValve>()?),
-        }
-        Ok(d)
-    }
+    Ok(Some(case.controller.design.design()?))
 }
 
 /// A case's study for one reading with its steady state.
@@ -74,92 +39,76 @@ pub fn prepare(case: &Case, reading: LineReading) -> Result<Prepared, CaseError>
     Ok(Prepared { study, op })
 }
 
-/// One [`MachineControl`] per machine for `kind`: the derived law of the case's loop (from
-/// `designs`), the printed (94), the droop governor or the open loop. Laws are evaluated as
-/// `case.controller.evaluation`.
+/// One [`MachineControl`] per machine for `kind`: the derived law of `design`, the design
+/// file's printed law, the droop governor or the open loop, evaluated as the scenario says
+/// ([`ControllerKind::evaluation`]). The scenario's loader has checked that `kind` fits it.
 pub fn controls(
     case: &Case,
     prepared: &Prepared,
     kind: ControllerKind,
-    designs: &Designs,
+    design: Option<&DesignedLoop>,
 ) -> Result<Vec<MachineControl>, AnalysisError> {
     let (plant, op) = (&prepared.study.plant, &prepared.op);
-    let invalid = |key: String, problem: String| CaseError::Invalid {
-        file: case.source.clone(),
-        key,
-        problem,
-    };
-    if let Some(problem) = kind.unsupported(case.control_loop, plant.n_machines()) {
-        return Err(invalid("controller.run".into(), problem).into());
-    }
-    let governed = case.control_loop == ControlLoop::SteamValve && kind != ControllerKind::OpenLoop;
-    if governed {
-        // The turbine starts in equilibrium: the valve's steady opening and command must lie
-        // inside its limits, or the run would start on a stop.
-        for (k, (m, m0)) in plant.machines().iter().zip(&op.machines).enumerate() {
-            let lim = &m.valve_limits;
-            if !(lim.x_e_min..=lim.x_e_max).contains(&m0.x_e0)
-                || !(lim.p_c_min..=lim.p_c_max).contains(&m0.p_c0)
-            {
-                return Err(invalid(
-                    format!("machines[{k}].p_m"),
-                    format!(
-                        "infeasible initialization of `{}`: the steady valve opening X_e0 = P_m0/K_m = {:.4} (command P_c0 = {:.4}) lies outside the valve limits x_e = [{}, {}], p_c = [{}, {}]",
-                        m.name, m0.x_e0, m0.p_c0, lim.x_e_min, lim.x_e_max, lim.p_c_min, lim.p_c_max
-                    ),
-                )
-                .into());
-            }
-        }
-    }
-    let evaluation = case.controller.evaluation;
+    let evaluation = kind.law_evaluation(case.controller.evaluation);
     let controller_error = |source| AnalysisError::Controller {
         file: case.source.clone(),
-        design: designs
-            .source
-            .as_ref()
-            .map_or_else(|| "no design".into(), |p| p.display().to_string()),
+        design: case.controller.design.source.display().to_string(),
         source,
     };
-    let missing = || {
-        AnalysisError::Case(invalid(
-            "controller.run".into(),
-            "the derived law has no design".into(),
-        ))
-    };
     match kind {
-        ControllerKind::OpenLoop => Ok(plant
-            .machines()
-            .iter()
-            .map(|_| MachineControl::open_loop())
-            .collect()),
-        ControllerKind::Derived => match case.control_loop {
-            ControlLoop::Excitation => {
-                let design = designs.excitation.as_ref().ok_or_else(missing)?;
-                excitation_controls(design, plant, op, evaluation, case.controller.parameter_check)
-                    .map_err(controller_error)
-            }
-            ControlLoop::SteamValve => {
-                let design = designs.steam_valve.as_ref().ok_or_else(missing)?;
-                steam_valve_controls(design, plant, op, evaluation, case.controller.parameter_check)
-                    .map_err(controller_error)
-            }
-        },
-        ControllerKind::Printed94 => Ok(plant
-            .machines()
-            .iter()
-            .zip(&op.machines)
-            .zip(paper::printed_excitation_gains_94().iter().copied())
-            .map(|((m, m0), g)| {
-                let adapter = ExcitationAdapter::new(linear_excitation_law(g), m, m0);
-                MachineControl::excitation(Box::new(adapter), evaluation)
+        ControllerKind::OpenLoop => Ok(open_loop_controls(plant)),
+        ControllerKind::Droop => Ok(droop_controls(op)),
+        ControllerKind::Printed94 => {
+            printed_excitation_controls(&case.controller.design, plant, op, evaluation)
+                .map_err(controller_error)
+        }
+        ControllerKind::Derived | ControllerKind::DerivedIdeal => {
+            let design = design.ok_or_else(|| {
+                AnalysisError::Case(CaseError::Invalid {
+                    file: case.source.clone(),
+                    key: "controller.run".into(),
+                    problem: "the derived law has no design".into(),
+                })
+            })?;
+            derived_controls(design, plant, op, evaluation, case.controller.parameter_check)
+                .map_err(controller_error)
+        }
+    }
+}
+
+/// The plant and solver settings `kind` runs with: the scenario's, except for
+/// [`ControllerKind::DerivedIdeal`], whose valves have no limit and whose solver settings are
+/// [`ideal_valve_options`].
+pub fn run_setup<'a>(
+    case: &Case,
+    prepared: &'a Prepared,
+    kind: ControllerKind,
+) -> Result<(Cow<'a, Plant>, SimOptions), AnalysisError> {
+    let plant = &prepared.study.plant;
+    if kind != ControllerKind::DerivedIdeal {
+        return Ok((Cow::Borrowed(plant), case.options.clone()));
+    }
+    let unlimited = plant
+        .with_machine_data(|m| m.valve_limits = ValveLimits::unlimited())
+        .map_err(|e| {
+            AnalysisError::Case(CaseError::Invalid {
+                file: case.source.clone(),
+                key: "machines".into(),
+                problem: e.to_string(),
             })
-            .collect()),
-        ControllerKind::Droop => Ok(op
-            .machines
-            .iter()
-            .map(|m0| MachineControl::steam_valve(Box::new(ConstantCommand(m0.p_c0)), Evaluation::Continuous))
-            .collect()),
+        })?;
+    Ok((Cow::Owned(unlimited), ideal_valve_options(&case.options)))
+}
+
+/// Solver settings for the unlimited continuous steam-valve loop: its fastest eigenvalue is
+/// near −3e6 s⁻¹, so an explicit method runs at microsecond steps; the stiffness test would
+/// (rightly) stop it, and a row per step would make a trace of millions of rows.
+pub fn ideal_valve_options(base: &SimOptions) -> SimOptions {
+    SimOptions {
+        stiffness_check_interval: None,
+        max_steps_per_segment: 20_000_000,
+        record_interval: 1e-4,
+        ..base.clone()
     }
 }
 
@@ -168,6 +117,10 @@ pub fn controls(
 pub struct Run {
     pub reading: LineReading,
     pub controller: ControllerKind,
+    /// How the law was evaluated; `None` for held inputs (droop, open loop).
+    pub evaluation: Option<Evaluation>,
+    /// Each machine's valve limits in this run.
+    pub valve_limits: Vec<ValveLimits>,
     pub result: SimResult,
     pub metrics: RunMetrics,
     pub wall_time_s: f64,
@@ -178,24 +131,38 @@ pub(crate) fn context(reading: LineReading, kind: ControllerKind) -> String {
     format!("reading {}, controller {}", reading.name(), kind.name())
 }
 
-/// Simulates the case's scenario for `prepared` with `kind`, with the file's solver settings
-/// (`record_trace` overrides whether a trace is kept).
+/// Simulates the case's scenario for `prepared` with `kind` from its steady state, with the
+/// file's solver settings (`record_trace` overrides whether a trace is kept).
 pub fn simulate_case(
     case: &Case,
     prepared: &Prepared,
     kind: ControllerKind,
-    designs: &Designs,
+    design: Option<&DesignedLoop>,
     record_trace: bool,
 ) -> Result<Run, AnalysisError> {
-    let controls = controls(case, prepared, kind, designs)?;
+    simulate_case_from(case, prepared, kind, design, &prepared.op.state, record_trace)
+}
+
+/// [`simulate_case`] from the state `x0` (e.g. the steady state nudged).
+pub fn simulate_case_from(
+    case: &Case,
+    prepared: &Prepared,
+    kind: ControllerKind,
+    design: Option<&DesignedLoop>,
+    x0: &[f64],
+    record_trace: bool,
+) -> Result<Run, AnalysisError> {
+    let controls = controls(case, prepared, kind, design)?;
+    let (plant, options) = run_setup(case, prepared, kind)?;
     let options = SimOptions {
         record_trace,
-        ..case.options.clone()
+        ..options
     };
     let started = Instant::now();
-    let result = simulate(
-        &prepared.study.plant,
+    let result = simulate_from(
+        &plant,
         &prepared.op,
+        x0,
         &controls,
         &prepared.study.scenario,
         &options,
@@ -210,6 +177,8 @@ pub fn simulate_case(
     Ok(Run {
         reading: prepared.study.reading,
         controller: kind,
+        evaluation: kind.evaluation(case.controller.evaluation),
+        valve_limits: plant.machines().iter().map(|m| m.valve_limits).collect(),
         result,
         metrics,
         wall_time_s,

@@ -2,24 +2,15 @@
 //! sequence of one of the paper's studies, and how to turn it into a plant and scenario
 //! for either reading of the faulted line.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use super::error::CaseError;
-use super::file::CaseFile;
-use super::load::Loader;
 use super::settings::ControllerSettings;
+pub use crate::design_file::ControlLoop;
 use crate::plant::{
     Disturbance, EventAction, Fault, InitError, LineData, LineId, MachineData, MetricsOptions, Network,
-    NetworkBuilder, OperatingPoint, Plant, Scenario, Setpoint, SimOptions,
+    OperatingPoint, Plant, Scenario, Setpoint, SimOptions,
 };
-
-/// Which control loop a case studies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ControlLoop {
-    Excitation,
-    SteamValve,
-}
 
 /// The two readings of "one of the transmission lines between gen 1 and gen 2"
 /// (`docs/theory.md` §6).
@@ -114,30 +105,7 @@ pub struct Study {
     pub faulted_circuit: Option<LineId>,
 }
 
-/// The text of a case or sweep file; an unreadable file is a [`CaseError::Io`] naming it.
-pub fn read_text(path: &Path) -> Result<String, CaseError> {
-    std::fs::read_to_string(path).map_err(|source| CaseError::Io {
-        file: path.to_path_buf(),
-        source,
-    })
-}
-
 impl Case {
-    /// Reads and validates a case file.
-    pub fn load(path: impl AsRef<Path>) -> Result<Self, CaseError> {
-        let path = path.as_ref();
-        Self::parse(&read_text(path)?, path)
-    }
-
-    /// Validates case-file text; `source` names it in errors.
-    pub fn parse(text: &str, source: &Path) -> Result<Self, CaseError> {
-        let file: CaseFile = toml::from_str(text).map_err(|e| CaseError::Parse {
-            file: source.to_path_buf(),
-            source: Box::new(e),
-        })?;
-        Loader { file: source }.case(file)
-    }
-
     /// Plant and scenario for one reading of the faulted line.
     pub fn study(&self, reading: LineReading) -> Result<Study, CaseError> {
         let invalid = |key: &str, problem: String| CaseError::Invalid {
@@ -152,48 +120,26 @@ impl Case {
             }) => self.network.line_id(line),
             _ => None,
         };
-        let mut nb = NetworkBuilder::new();
-        for bus in self.network.buses() {
-            let id = match bus.kind {
-                crate::plant::BusKind::Transfer => nb.add_bus(&bus.name),
-                crate::plant::BusKind::Infinite { v, angle } => nb.add_infinite_bus(&bus.name, v, angle),
-            }
-            .map_err(|e| invalid("buses", e.to_string()))?;
-            nb.set_shunt(id, bus.shunt_g, bus.shunt_b)
-                .map_err(|e| invalid("buses", e.to_string()))?;
-        }
-        let mut faulted_circuit = None;
-        for (k, line) in self.network.lines().iter().enumerate() {
-            let is_faulted = faulted_line == Some(LineId(k));
-            if is_faulted && reading == LineReading::Double {
-                // Two circuits of 2z in parallel: same equivalent impedance, same total
-                // charging; the fault sits on circuit a.
-                for suffix in ["a", "b"] {
-                    let circuit = LineData {
+        // The double reading: two circuits of 2z in parallel (same equivalent impedance, same
+        // total charging); the fault sits on circuit a.
+        let (network, origin) = self
+            .network
+            .with_lines(|id, line| {
+                if faulted_line != Some(id) || reading == LineReading::Single {
+                    return vec![line.clone()];
+                }
+                ["a", "b"]
+                    .map(|suffix| LineData {
                         name: format!("{}/{suffix}", line.name),
-                        from: line.from,
-                        to: line.to,
                         r: 2.0 * line.r,
                         x: 2.0 * line.x,
                         b_charging: 0.5 * line.b_charging,
-                    };
-                    let id = nb
-                        .add_line(circuit)
-                        .map_err(|e| invalid("lines", e.to_string()))?;
-                    if suffix == "a" {
-                        faulted_circuit = Some(id);
-                    }
-                }
-            } else {
-                let id = nb
-                    .add_line(line.clone())
-                    .map_err(|e| invalid("lines", e.to_string()))?;
-                if is_faulted {
-                    faulted_circuit = Some(id);
-                }
-            }
-        }
-        let network = nb.build().map_err(|e| invalid("buses", e.to_string()))?;
+                        ..line.clone()
+                    })
+                    .into()
+            })
+            .map_err(|e| invalid("lines", e.to_string()))?;
+        let faulted_circuit = faulted_line.and_then(|f| origin.iter().position(|&o| o == f).map(LineId));
         let plant = Plant::new(network, self.machines.clone(), self.omega0)
             .map_err(|e| invalid("machines", e.to_string()))?
             .with_saturation(self.saturation);
@@ -233,9 +179,26 @@ impl Case {
 
     /// The steady state of a study (docs/plant.md §3), with errors that name this file and the
     /// set-point keys: no steady state for the `(P_m, V_t)` set-points, or one that is not
-    /// admissible (e.g. a field voltage outside `limits.e_f`).
+    /// admissible (a field voltage outside `limits.e_f`; in the steam-valve loop, a steady valve
+    /// opening outside the valve's limits).
     pub fn initialize(&self, study: &Study) -> Result<OperatingPoint, CaseError> {
-        study.plant.initialize(&study.setpoints).map_err(|e| {
+        let op = study.plant.initialize(&study.setpoints);
+        // The steam-valve loop drives the valve: its steady opening must lie within the stroke.
+        if let Ok(op) = &op
+            && self.control_loop == ControlLoop::SteamValve
+            && let Err(InitError::Infeasible { machine, problem }) =
+                study.plant.check_valve_operating_point(op)
+        {
+            return Err(CaseError::Invalid {
+                file: self.source.clone(),
+                key: format!("machines[{machine}].p_m"),
+                problem: format!(
+                    "infeasible initialization of `{}`: {problem}",
+                    self.machines[machine].name
+                ),
+            });
+        }
+        op.map_err(|e| {
             let (key, problem) = match &e {
                 InitError::InvalidSetpoint { machine, problem } => {
                     (format!("machines[{machine}]"), problem.clone())

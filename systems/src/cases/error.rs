@@ -4,6 +4,8 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
+use crate::design_file::DesignFileError;
+
 #[derive(Debug, Error)]
 pub enum CaseError {
     #[error("{}: cannot read: {source}", file.display())]
@@ -14,6 +16,12 @@ pub enum CaseError {
     Parse {
         file: PathBuf,
         source: Box<toml::de::Error>,
+    },
+    /// The design file named by `controller.design` (or the paper's) is not valid.
+    #[error("{}: `controller.design`: {source}", file.display())]
+    Design {
+        file: PathBuf,
+        source: Box<DesignFileError>,
     },
     /// A value that parses but makes no physical or referential sense.
     #[error("{}: `{key}`: {problem}", file.display())]

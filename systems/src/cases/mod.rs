@@ -8,16 +8,18 @@
 //! `[solver]` (tolerances, loss-of-synchronism threshold, settling band); see
 //! [`ControllerSettings`] and `docs/analysis.md`.
 
+// The schema (`file`) and the plain types (`case`, `settings`, `error`) know nothing of
+// each other's construction; `load` turns the one into the other.
 mod case;
 mod error;
 mod file;
 mod load;
-pub mod paper;
 mod settings;
 
-pub use case::{Case, Clearing, ControlLoop, FaultPlace, FaultSequence, LineReading, Study, read_text};
+pub use case::{Case, Clearing, ControlLoop, FaultPlace, FaultSequence, LineReading, Study};
 pub use error::CaseError;
-pub(crate) use settings::resolve;
+pub use load::read_text;
+pub(crate) use load::{resolve, select};
 pub use settings::{ControllerKind, ControllerSettings};
 
 use std::path::PathBuf;

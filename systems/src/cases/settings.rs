@@ -3,16 +3,11 @@
 //! thresholds). Both sections are optional; their defaults are the main runs of
 //! `examples/paper_cases`.
 
-use std::path::{Path, PathBuf};
-
 use serde::Serialize;
 
-use super::case::ControlLoop;
-use super::error::CaseError;
-use super::file::{ControllerFile, SolverFile};
-use super::load::Loader;
 use crate::controllers::{EXCITATION_EVALUATION, ParameterCheck, STEAM_VALVE_EVALUATION};
-use crate::plant::{Evaluation, MetricsOptions, SimError, SimOptions, Solver};
+use crate::design_file::{ControlLoop, DesignFile};
+use crate::plant::Evaluation;
 
 /// One way of driving the machines' inputs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
@@ -27,13 +22,18 @@ pub enum ControllerKind {
     Printed94,
     /// The governor (4)–(5) with its droop and `P_c = P_c0` held (steam-valve cases).
     Droop,
+    /// The paper's idealization of the steam-valve loop: the derived law (84) on the linear
+    /// valve (5) with no limit at all, evaluated continuously. Its fastest closed-loop mode is
+    /// near −3e6 s⁻¹, so it runs at microsecond steps with the stiffness test off.
+    DerivedIdeal,
 }
 
 impl ControllerKind {
-    pub const ALL: [ControllerKind; 4] = [
+    pub const ALL: [ControllerKind; 5] = [
         ControllerKind::Derived,
         ControllerKind::Printed94,
         ControllerKind::Droop,
+        ControllerKind::DerivedIdeal,
         ControllerKind::OpenLoop,
     ];
 
@@ -44,6 +44,7 @@ impl ControllerKind {
             ControllerKind::Derived => "derived",
             ControllerKind::Printed94 => "printed94",
             ControllerKind::Droop => "droop",
+            ControllerKind::DerivedIdeal => "derived_ideal",
         }
     }
 
@@ -53,26 +54,78 @@ impl ControllerKind {
 
     /// A generated controller (the closed loop the design certifies).
     pub fn is_derived(self) -> bool {
-        self == ControllerKind::Derived
+        matches!(self, ControllerKind::Derived | ControllerKind::DerivedIdeal)
     }
 
-    /// Why this controller cannot run on a case of `control_loop` with `machines` machines.
-    pub fn unsupported(self, control_loop: ControlLoop, machines: usize) -> Option<String> {
+    /// How this controller's law is evaluated when the scenario asks for `evaluation`: as
+    /// asked, except the idealized valve law, which is continuous.
+    pub fn law_evaluation(self, evaluation: Evaluation) -> Evaluation {
+        match self {
+            ControllerKind::DerivedIdeal => Evaluation::Continuous,
+            _ => evaluation,
+        }
+    }
+
+    /// [`ControllerKind::law_evaluation`], or `None` for held inputs (droop, open loop: no law).
+    pub fn evaluation(self, evaluation: Evaluation) -> Option<Evaluation> {
+        match self {
+            ControllerKind::Droop | ControllerKind::OpenLoop => None,
+            _ => Some(self.law_evaluation(evaluation)),
+        }
+    }
+
+    /// The legend label of this controller on a `control_loop` scenario whose laws are
+    /// evaluated as `evaluation` (a sampled law names its rate).
+    pub fn label(self, control_loop: ControlLoop, evaluation: Evaluation) -> String {
+        let sampling = match self.evaluation(evaluation) {
+            Some(Evaluation::Sampled { period }) => format!(", {:.0} Hz ZOH", 1.0 / period),
+            _ => String::new(),
+        };
+        match (self, control_loop) {
+            (ControllerKind::Derived, ControlLoop::Excitation) => {
+                format!("derived law (49) via (62){sampling}")
+            }
+            (ControllerKind::Derived, ControlLoop::SteamValve) => format!("derived law (84){sampling}"),
+            (ControllerKind::DerivedIdeal, _) => {
+                "derived law (84), unlimited valve, continuous (paper's idealization)".into()
+            }
+            (ControllerKind::Printed94, _) => format!("printed law (94) via (62){sampling}"),
+            (ControllerKind::Droop, _) => "governor droop only (P_c = P_c0)".into(),
+            (ControllerKind::OpenLoop, _) => "open loop".into(),
+        }
+    }
+
+    /// Why this controller cannot run on a `control_loop` scenario of `machines` machines with
+    /// the design file `design`.
+    pub fn unsupported(
+        self,
+        control_loop: ControlLoop,
+        machines: usize,
+        design: &DesignFile,
+    ) -> Option<String> {
         match (self, control_loop) {
             (ControllerKind::Printed94, ControlLoop::SteamValve) => {
                 Some("\"printed94\" is an excitation law (the case's control_loop is steam_valve)".into())
             }
-            (ControllerKind::Printed94, _)
-                if machines != crate::cases::paper::printed_excitation_gains_94().len() =>
-            {
-                Some(format!(
-                    "\"printed94\" is printed for {} machines, the case has {machines}",
-                    crate::cases::paper::printed_excitation_gains_94().len()
-                ))
-            }
+            (ControllerKind::Printed94, _) => match design.printed_gains() {
+                None => Some(format!(
+                    "\"printed94\" runs the gains the design file prints, and {} prints none for some machine ([machines.printed] gains)",
+                    design.source.display()
+                )),
+                Some(gains) if gains.len() != machines => Some(format!(
+                    "\"printed94\" is printed for {} machines in {}, the case has {machines}",
+                    gains.len(),
+                    design.source.display()
+                )),
+                Some(_) => None,
+            },
             (ControllerKind::Droop, ControlLoop::Excitation) => {
                 Some("\"droop\" drives the steam valve (the case's control_loop is excitation)".into())
             }
+            (ControllerKind::DerivedIdeal, ControlLoop::Excitation) => Some(
+                "\"derived_ideal\" is the steam-valve law on an unlimited valve (the case's control_loop is excitation)"
+                    .into(),
+            ),
             _ => None,
         }
     }
@@ -81,182 +134,29 @@ impl ControllerKind {
 /// `[controller]` of a scenario file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerSettings {
-    /// The controllers to run, in order (default: `["derived", "open_loop"]`).
+    /// The controllers to run, in order (default: `["derived", "open_loop"]`); each is
+    /// supported by the scenario (checked at load, [`ControllerKind::unsupported`]).
     pub run: Vec<ControllerKind>,
     /// How the laws (`derived`, `printed94`) are evaluated; default
     /// [`EXCITATION_EVALUATION`] or [`STEAM_VALVE_EVALUATION`] by the case's loop.
     pub evaluation: Evaluation,
-    /// The design file of the derived law; `None`: the paper's design of the loop
-    /// (`data/design/`).
-    pub design: Option<PathBuf>,
+    /// The design file of the derived law (and of the printed gains): `controller.design`, or
+    /// the paper's design of the loop (`data/design/`); its loop is the scenario's.
+    pub design: DesignFile,
     pub parameter_check: ParameterCheck,
 }
 
 impl ControllerSettings {
-    /// The defaults for a case of `control_loop`.
-    pub fn defaults(control_loop: ControlLoop) -> Self {
+    /// The defaults for a case of `control_loop` with the design file `design`.
+    pub fn defaults(control_loop: ControlLoop, design: DesignFile) -> Self {
         Self {
             run: vec![ControllerKind::Derived, ControllerKind::OpenLoop],
             evaluation: match control_loop {
                 ControlLoop::Excitation => EXCITATION_EVALUATION,
                 ControlLoop::SteamValve => STEAM_VALVE_EVALUATION,
             },
-            design: None,
+            design,
             parameter_check: ParameterCheck::Exact,
         }
     }
-}
-
-impl Loader<'_> {
-    pub(super) fn controller(
-        &self,
-        f: Option<&ControllerFile>,
-        control_loop: ControlLoop,
-        machines: usize,
-    ) -> Result<ControllerSettings, CaseError> {
-        let mut s = ControllerSettings::defaults(control_loop);
-        let Some(f) = f else {
-            return Ok(s);
-        };
-        if let Some(run) = &f.run {
-            if run.is_empty() {
-                return Err(self.invalid("controller.run", "name at least one controller"));
-            }
-            s.run.clear();
-            for (k, name) in run.iter().enumerate() {
-                let key = format!("controller.run[{k}]");
-                let kind = ControllerKind::from_name(name).ok_or_else(|| {
-                    let names: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
-                    self.invalid(
-                        key.clone(),
-                        format!(
-                            "unknown controller \"{name}\" (expected one of {})",
-                            names.join(", ")
-                        ),
-                    )
-                })?;
-                if let Some(problem) = kind.unsupported(control_loop, machines) {
-                    return Err(self.invalid(key, problem));
-                }
-                if s.run.contains(&kind) {
-                    return Err(self.invalid(key, format!("\"{name}\" is listed twice")));
-                }
-                s.run.push(kind);
-            }
-        }
-        match (f.evaluation.as_deref(), f.period) {
-            (None, None) => {}
-            (Some("continuous"), None) => s.evaluation = Evaluation::Continuous,
-            (Some("continuous"), Some(_)) => {
-                return Err(self.invalid("controller.period", "a continuous law has no sampling period"));
-            }
-            (Some("sampled"), Some(period)) => {
-                let period = self.positive("controller.period".into(), period)?;
-                s.evaluation = Evaluation::Sampled { period };
-            }
-            (Some("sampled"), None) => {
-                return Err(self.invalid(
-                    "controller.period",
-                    "a sampled law needs its period (s), e.g. period = 1e-3",
-                ));
-            }
-            (None, Some(_)) => {
-                return Err(self.invalid("controller.period", "a period needs evaluation = \"sampled\""));
-            }
-            (Some(other), _) => {
-                return Err(self.invalid(
-                    "controller.evaluation",
-                    format!("expected \"continuous\" or \"sampled\", got \"{other}\""),
-                ));
-            }
-        }
-        if let Some(design) = &f.design {
-            let path = resolve(self.file, design);
-            if !path.is_file() {
-                return Err(self.invalid(
-                    "controller.design",
-                    format!("design file {} does not exist", path.display()),
-                ));
-            }
-            s.design = Some(path);
-        }
-        s.parameter_check = match f.parameter_check.as_deref() {
-            None | Some("exact") => ParameterCheck::Exact,
-            Some("model_error") => ParameterCheck::ModelError,
-            Some(other) => {
-                return Err(self.invalid(
-                    "controller.parameter_check",
-                    format!("expected \"exact\" or \"model_error\", got \"{other}\""),
-                ));
-            }
-        };
-        Ok(s)
-    }
-
-    pub(super) fn solver(&self, f: Option<&SolverFile>) -> Result<(SimOptions, MetricsOptions), CaseError> {
-        let mut o = SimOptions::default();
-        let mut m = MetricsOptions::default();
-        let Some(f) = f else {
-            return Ok((o, m));
-        };
-        o.solver = match f.method.as_deref() {
-            None | Some("dopri5") => Solver::Dopri5,
-            Some("dop853") => Solver::Dop853,
-            Some(other) => {
-                return Err(self.invalid(
-                    "solver.method",
-                    format!("expected \"dopri5\" or \"dop853\", got \"{other}\""),
-                ));
-            }
-        };
-        let set = |slot: &mut f64, v: Option<f64>| {
-            if let Some(v) = v {
-                *slot = v;
-            }
-        };
-        set(&mut o.rtol, f.rtol);
-        set(&mut o.atol, f.atol);
-        set(&mut o.max_step, f.max_step);
-        set(&mut o.sync_loss_threshold_deg, f.sync_loss_threshold_deg);
-        set(&mut o.record_interval, f.record_interval);
-        if let Some(n) = f.max_steps_per_segment {
-            o.max_steps_per_segment = n;
-        }
-        if let Some(n) = f.stiffness_check_interval {
-            o.stiffness_check_interval = (n > 0).then_some(n);
-        }
-        if let Err(SimError::InvalidOption { option, problem }) = o.validate() {
-            return Err(self.invalid(format!("solver.{option}"), problem));
-        }
-        if let Some(band) = f.settle_band_deg {
-            m.settle_band_deg = self.positive("solver.settle_band_deg".into(), band)?;
-        }
-        if let Some(w) = f.settle_window {
-            m.settle_window = self.positive("solver.settle_window".into(), w)?;
-        }
-        Ok((o, m))
-    }
-}
-
-/// `path` as written in the file `file`: relative paths are relative to its directory
-/// (`a/b/../c` is shortened to `a/c` for messages; symbolic links are not resolved).
-pub(crate) fn resolve(file: &Path, path: &str) -> PathBuf {
-    use std::path::Component;
-    let p = Path::new(path);
-    let joined = if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        file.parent().unwrap_or(Path::new("")).join(p)
-    };
-    let mut out = PathBuf::new();
-    for c in joined.components() {
-        match c {
-            Component::CurDir => {}
-            Component::ParentDir if matches!(out.components().next_back(), Some(Component::Normal(_))) => {
-                out.pop();
-            }
-            other => out.push(other),
-        }
-    }
-    out
 }

@@ -1,6 +1,18 @@
 //! The control loops a design file can name, and the Table-1 row they read.
 
 use super::*;
+use crate::plant::MachineData;
+
+/// The control loop of a design (and of the scenarios that run it): which input the generated
+/// law drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControlLoop {
+    /// The field voltage, model (33) (Section 4.1).
+    Excitation,
+    /// The steam valve, model (63) (Section 4.2).
+    SteamValve,
+}
 
 /// One machine's row of Table 1: every column optional, the loop reads the ones it needs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -54,6 +66,28 @@ impl Table1 {
     }
 }
 
+impl From<&MachineData> for Table1 {
+    /// The Table-1 row of a plant machine: the one mapping between the plant's machine data
+    /// and a design's model parameters ([`LoopModel::params`]).
+    fn from(m: &MachineData) -> Self {
+        Table1 {
+            x_d: Some(m.x_d),
+            x_d_prime: Some(m.x_d_prime),
+            x_t: Some(m.x_t),
+            x_ad: m.x_ad,
+            t_d0: Some(m.t_d0),
+            h: Some(m.h),
+            d: Some(m.d),
+            t_m: Some(m.t_m),
+            t_e: Some(m.t_e),
+            r: Some(m.r),
+            k_m: Some(m.k_m),
+            k_e: Some(m.k_e),
+            k_c: Some(m.k_c),
+        }
+    }
+}
+
 /// `value` or the missing column's name.
 pub(super) fn need(value: Option<f64>, column: &'static str) -> Result<f64, &'static str> {
     value.ok_or(column)
@@ -61,7 +95,7 @@ pub(super) fn need(value: Option<f64>, column: &'static str) -> Result<f64, &'st
 
 /// A control loop a design file can name: a model declared with `backstepping!` and how its
 /// parameters and bounds come out of a file. Adding a loop: implement this, add a variant to
-/// [`ControlLoop`], [`DesignedLoop`] and the matches of this module.
+/// [`ControlLoop`], [`DerivedLaw`] and the matches of this module.
 pub trait LoopModel: Model {
     /// The loop's name in a design file (`control_loop = "…"`).
     const NAME: &'static str;

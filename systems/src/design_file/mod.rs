@@ -49,7 +49,6 @@ use pgdsl::{Design, DesignError, Designed, Model, ModelInfo, Plan, Solution, Sub
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::cases::ControlLoop;
 use crate::models::{
     Excitation, ExcitationBounds, ExcitationParams, SteamValve, SteamValveBounds, SteamValveParams,
 };
@@ -64,7 +63,7 @@ mod tests;
 use check::*;
 pub use error::DesignFileError;
 use loops::*;
-pub use loops::{LoopModel, Table1, loop_info, loop_name};
+pub use loops::{ControlLoop, LoopModel, Table1, loop_info, loop_name};
 use schema::*;
 
 /// A design file shipped in `data/design/`, embedded at compile time so that tests and the
@@ -139,48 +138,70 @@ pub struct DesignFile {
     pub printed_mu_times_2pi: Option<f64>,
 }
 
-/// A designed interconnection of one of the loops.
+/// A design file with its solved design: the controllers of every machine, the Riccati
+/// solutions and μ, and the file they came from (its machine rows, printed data and name).
+/// The one type that means "a designed loop".
 #[derive(Clone, Debug)]
-pub enum DesignedLoop {
+pub struct DesignedLoop {
+    pub file: DesignFile,
+    pub law: DerivedLaw,
+}
+
+/// The generated controllers of a design, by loop.
+#[derive(Clone, Debug)]
+pub enum DerivedLaw {
     Excitation(Designed<Excitation>),
     SteamValve(Designed<SteamValve>),
 }
 
 impl DesignedLoop {
     pub fn control_loop(&self) -> ControlLoop {
-        match self {
-            DesignedLoop::Excitation(_) => ControlLoop::Excitation,
-            DesignedLoop::SteamValve(_) => ControlLoop::SteamValve,
-        }
+        self.file.control_loop
     }
 
     pub fn solution(&self) -> &Solution {
-        match self {
-            DesignedLoop::Excitation(d) => &d.solution,
-            DesignedLoop::SteamValve(d) => &d.solution,
+        match &self.law {
+            DerivedLaw::Excitation(d) => &d.solution,
+            DerivedLaw::SteamValve(d) => &d.solution,
         }
     }
 
     pub fn plans(&self) -> &[Plan] {
-        match self {
-            DesignedLoop::Excitation(d) => &d.plans,
-            DesignedLoop::SteamValve(d) => &d.plans,
+        match &self.law {
+            DerivedLaw::Excitation(d) => &d.plans,
+            DerivedLaw::SteamValve(d) => &d.plans,
         }
     }
 
     /// The controllers, through the model-independent evaluation interface.
     pub fn controllers(&self) -> Vec<&dyn Subsystem> {
-        match self {
-            DesignedLoop::Excitation(d) => d.controllers.iter().map(|c| c as &dyn Subsystem).collect(),
-            DesignedLoop::SteamValve(d) => d.controllers.iter().map(|c| c as &dyn Subsystem).collect(),
+        match &self.law {
+            DerivedLaw::Excitation(d) => d.controllers.iter().map(|c| c as &dyn Subsystem).collect(),
+            DerivedLaw::SteamValve(d) => d.controllers.iter().map(|c| c as &dyn Subsystem).collect(),
+        }
+    }
+
+    /// The excitation design, if this is one.
+    pub fn excitation(&self) -> Option<&Designed<Excitation>> {
+        match &self.law {
+            DerivedLaw::Excitation(d) => Some(d),
+            DerivedLaw::SteamValve(_) => None,
+        }
+    }
+
+    /// The steam-valve design, if this is one.
+    pub fn steam_valve(&self) -> Option<&Designed<SteamValve>> {
+        match &self.law {
+            DerivedLaw::SteamValve(d) => Some(d),
+            DerivedLaw::Excitation(_) => None,
         }
     }
 
     /// Arithmetic operations in the model's emitted code (all generated functions).
     pub fn ops(&self) -> usize {
-        match self {
-            DesignedLoop::Excitation(_) => Excitation::OPS,
-            DesignedLoop::SteamValve(_) => SteamValve::OPS,
+        match &self.law {
+            DerivedLaw::Excitation(_) => Excitation::OPS,
+            DerivedLaw::SteamValve(_) => SteamValve::OPS,
         }
     }
 }
@@ -206,6 +227,12 @@ impl DesignFile {
             ControlLoop::SteamValve => file.inputs::<SteamValve>().map(drop)?,
         }
         Ok(file)
+    }
+
+    /// The printed gains of a linear law (`[machines.printed] gains`, e.g. the excitation
+    /// gains (94)) of every machine, in subsystem order; `None` unless every machine has them.
+    pub fn printed_gains(&self) -> Option<Vec<&[f64]>> {
+        self.machines.iter().map(|m| m.printed.gains.as_deref()).collect()
     }
 
     /// The inputs of [`pgdsl::interconnect`] for the file's loop `M`.
@@ -251,9 +278,13 @@ impl DesignFile {
 
     /// Runs the design of the file's loop.
     pub fn design(&self) -> Result<DesignedLoop, DesignFileError> {
-        Ok(match self.control_loop {
-            ControlLoop::Excitation => DesignedLoop::Excitation(self.interconnect()?),
-            ControlLoop::SteamValve => DesignedLoop::SteamValve(self.interconnect()?),
+        let law = match self.control_loop {
+            ControlLoop::Excitation => DerivedLaw::Excitation(self.interconnect()?),
+            ControlLoop::SteamValve => DerivedLaw::SteamValve(self.interconnect()?),
+        };
+        Ok(DesignedLoop {
+            file: self.clone(),
+            law,
         })
     }
 }

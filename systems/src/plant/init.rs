@@ -156,6 +156,28 @@ impl Plant {
         self.operating_point(&net, setpoints, &u, iterations, r.amax())
     }
 
+    /// Whether a governed turbine can hold `op`: each machine's steady valve opening
+    /// `X_e0 = P_m0/K_m` and command `P_c0` must lie inside its valve limits, or a run whose
+    /// valve is driven would start on a stop. (A held turbine, `P_m` constant, never moves its
+    /// valve: the excitation loop's operating points need not pass this.)
+    pub fn check_valve_operating_point(&self, op: &OperatingPoint) -> Result<(), InitError> {
+        for (i, (m, m0)) in self.machines().iter().zip(&op.machines).enumerate() {
+            let lim = &m.valve_limits;
+            if !(lim.x_e_min..=lim.x_e_max).contains(&m0.x_e0)
+                || !(lim.p_c_min..=lim.p_c_max).contains(&m0.p_c0)
+            {
+                return Err(InitError::Infeasible {
+                    machine: i,
+                    problem: format!(
+                        "the steady valve opening X_e0 = P_m0/K_m = {:.4} (command P_c0 = {:.4}) lies outside the valve limits x_e = [{}, {}], p_c = [{}, {}]",
+                        m0.x_e0, m0.p_c0, lim.x_e_min, lim.x_e_max, lim.p_c_min, lim.p_c_max
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// State vector with the given angles and EMFs, `ω = 0`, turbine at the set-points.
     fn trial_state(&self, setpoints: &[Setpoint], u: &DVector<f64>) -> Vec<f64> {
         let n = self.n_machines();

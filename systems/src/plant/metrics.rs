@@ -65,6 +65,19 @@ pub struct RunMetrics {
     pub machines: Vec<MachineMetrics>,
 }
 
+impl RunMetrics {
+    /// A short verdict: `lost g2 0.970s` (machine and time of the loss of synchronism),
+    /// `held, settled` or `held, unsettled` — "held" meaning through the horizon `t_final`,
+    /// not beyond it.
+    pub fn verdict(&self) -> String {
+        match &self.lost_synchronism {
+            Some(l) => format!("lost g{} {:.3}s", l.machine + 1, l.t),
+            None if self.settled => "held, settled".into(),
+            None => "held, unsettled".into(),
+        }
+    }
+}
+
 /// Computes the metrics from a recorded run (the trace must have been recorded).
 pub fn run_metrics(result: &SimResult, op: &OperatingPoint, options: &MetricsOptions) -> RunMetrics {
     let tr = &result.trace;

@@ -1,8 +1,7 @@
-//! The sweep parameters and how one value edits a case (or its design file).
+//! The sweep parameters and how one value edits a case (or the design file it runs).
 
 use crate::cases::{Case, CaseError, FaultPlace};
-use crate::design_file::DesignFile;
-use crate::plant::{BusKind, NetworkBuilder};
+use crate::plant::LineData;
 
 use super::super::cct::Reclosing;
 
@@ -128,14 +127,9 @@ impl Parameter {
     }
 }
 
-/// Sets parameter `p` to `v` on `case` (and on `design` for a design constant).
-pub(super) fn apply(
-    case: &mut Case,
-    design: Option<&mut DesignFile>,
-    p: &Parameter,
-    v: f64,
-    reclosing: Reclosing,
-) -> Result<(), CaseError> {
+/// Sets parameter `p` to `v` on `case` (a design constant: on its design file,
+/// `case.controller.design`).
+pub(super) fn apply(case: &mut Case, p: &Parameter, v: f64, reclosing: Reclosing) -> Result<(), CaseError> {
     let invalid = |key: &str, problem: String| CaseError::Invalid {
         file: case.source.clone(),
         key: key.into(),
@@ -178,30 +172,21 @@ pub(super) fn apply(
             }
         }
         Parameter::XScale { line } => {
-            let mut nb = NetworkBuilder::new();
-            let net_err = |e: crate::plant::NetworkError| invalid("lines", e.to_string());
-            for bus in case.network.buses() {
-                let id = match bus.kind {
-                    BusKind::Transfer => nb.add_bus(&bus.name),
-                    BusKind::Infinite { v, angle } => nb.add_infinite_bus(&bus.name, v, angle),
-                }
-                .map_err(net_err)?;
-                nb.set_shunt(id, bus.shunt_g, bus.shunt_b).map_err(net_err)?;
-            }
-            for l in case.network.lines() {
-                let mut l = l.clone();
-                if line.as_ref().is_none_or(|name| *name == l.name) {
-                    l.x *= v;
-                }
-                nb.add_line(l).map_err(net_err)?;
-            }
-            case.network = nb.build().map_err(net_err)?;
+            let scaled = case.network.with_lines(|_, l| {
+                let scale = if line.as_ref().is_none_or(|name| *name == l.name) {
+                    v
+                } else {
+                    1.0
+                };
+                vec![LineData {
+                    x: l.x * scale,
+                    ..l.clone()
+                }]
+            });
+            case.network = scaled.map_err(|e| invalid("lines", e.to_string()))?.0;
         }
         Parameter::Design(c) => {
-            let Some(design) = design else {
-                return Err(invalid("controller.design", "no design file to edit".into()));
-            };
-            for m in &mut design.machines {
+            for m in &mut case.controller.design.machines {
                 let d = &mut m.design;
                 match c {
                     DesignConstant::Epsilon => d.epsilon = v,
@@ -224,64 +209,38 @@ pub(super) fn apply(
 mod tests {
     use super::*;
     use crate::cases::paper_case;
-    use crate::design_file::PAPER_EXCITATION;
 
     const KEEP: Reclosing = Reclosing::KeepOpenInterval;
 
     #[test]
     fn each_parameter_edits_its_field_only() {
         let base = paper_case(1).unwrap();
-        let mut design = PAPER_EXCITATION.load().unwrap();
         let mut c = base.clone();
-        apply(
-            &mut c,
-            Some(&mut design),
-            &Parameter::Design(DesignConstant::Epsilon),
-            5.0,
-            KEEP,
-        )
-        .unwrap();
-        apply(
-            &mut c,
-            Some(&mut design),
-            &Parameter::Design(DesignConstant::Q),
-            0.5,
-            KEEP,
-        )
-        .unwrap();
-        apply(
-            &mut c,
-            Some(&mut design),
-            &Parameter::Design(DesignConstant::C),
-            0.2,
-            KEEP,
-        )
-        .unwrap();
-        for m in &design.machines {
+        apply(&mut c, &Parameter::Design(DesignConstant::Epsilon), 5.0, KEEP).unwrap();
+        apply(&mut c, &Parameter::Design(DesignConstant::Q), 0.5, KEEP).unwrap();
+        apply(&mut c, &Parameter::Design(DesignConstant::C), 0.2, KEEP).unwrap();
+        for m in &c.controller.design.machines {
             assert_eq!((m.design.epsilon, m.design.c.as_slice()), (5.0, &[0.2][..]));
             assert_eq!(m.design.q, pgdsl::Design::scaled_identity(2, 0.5));
         }
-        assert_eq!(c, base, "a design constant leaves the case alone");
+        let mut only_design = c.clone();
+        only_design.controller.design = base.controller.design.clone();
+        assert_eq!(
+            only_design, base,
+            "a design constant leaves the rest of the case alone"
+        );
 
         // Duration 0.3 s: cleared at 0.4 s, the 0.75 s open interval and 5.75 s window kept.
-        apply(&mut c, None, &Parameter::Duration, 0.3, KEEP).unwrap();
+        apply(&mut c, &Parameter::Duration, 0.3, KEEP).unwrap();
         let f = c.fault.as_ref().unwrap();
         assert!((f.t_open - 0.4).abs() < 1e-12 && (f.t_reclose.unwrap() - 1.15).abs() < 1e-12);
         assert!((c.horizon - 6.15).abs() < 1e-12);
-        let err = apply(
-            &mut base.clone(),
-            None,
-            &Parameter::Duration,
-            0.95,
-            Reclosing::KeepTime,
-        )
-        .unwrap_err();
+        let err = apply(&mut base.clone(), &Parameter::Duration, 0.95, Reclosing::KeepTime).unwrap_err();
         assert_eq!(err.key(), Some("fault.t_reclose"));
 
         let mut c = base.clone();
         apply(
             &mut c,
-            None,
             &Parameter::XScale {
                 line: Some("1-3".into()),
             },
@@ -291,9 +250,9 @@ mod tests {
         .unwrap();
         let x: Vec<f64> = c.network.lines().iter().map(|l| l.x).collect();
         assert_eq!(x, [0.55, 1.06, 0.6]);
-        apply(&mut c, None, &Parameter::PmScale { machine: Some(1) }, 0.5, KEEP).unwrap();
-        apply(&mut c, None, &Parameter::Vt { machine: None }, 1.05, KEEP).unwrap();
-        apply(&mut c, None, &Parameter::Lambda, 0.7, KEEP).unwrap();
+        apply(&mut c, &Parameter::PmScale { machine: Some(1) }, 0.5, KEEP).unwrap();
+        apply(&mut c, &Parameter::Vt { machine: None }, 1.05, KEEP).unwrap();
+        apply(&mut c, &Parameter::Lambda, 0.7, KEEP).unwrap();
         assert_eq!(c.setpoints[0].p_m, base.setpoints[0].p_m);
         assert_eq!(c.setpoints[1].p_m, 0.5 * base.setpoints[1].p_m);
         assert!(c.setpoints.iter().all(|s| s.v_t == 1.05));

@@ -8,8 +8,7 @@ use super::apply::{PARAMETER_NAMES, Parameter};
 use super::{Axis, Metric, Sweep};
 use crate::analysis::AnalysisError;
 use crate::analysis::cct::{CctOptions, Reclosing};
-use crate::analysis::run::Designs;
-use crate::cases::{Case, CaseError, ControllerKind, FaultPlace, resolve};
+use crate::cases::{Case, CaseError, ControllerKind, FaultPlace, resolve, select};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -248,25 +247,11 @@ impl Sweep {
         let controllers = match &f.controllers {
             None => case.controller.run.clone(),
             Some(names) => {
-                let mut out = Vec::new();
-                for (k, name) in names.iter().enumerate() {
-                    let key = format!("controllers[{k}]");
-                    let kind = ControllerKind::from_name(name).ok_or_else(|| {
-                        check.invalid(key.clone(), format!("unknown controller \"{name}\""))
-                    })?;
-                    if let Some(problem) = kind.unsupported(case.control_loop, case.machines.len()) {
-                        return Err(check.invalid(key, problem).into());
-                    }
-                    if !out.contains(&kind) {
-                        out.push(kind);
-                    }
-                }
-                if out.is_empty() {
-                    return Err(check
-                        .invalid("controllers", "name at least one controller")
-                        .into());
-                }
-                out
+                let c = &case.controller;
+                select(names, case.control_loop, case.machines.len(), &c.design, |k| {
+                    format!("controllers[{k}]")
+                })
+                .map_err(|(key, problem)| check.invalid(key, problem))?
             }
         };
         let x = check.axis("x", &f.x, &case)?;
@@ -295,11 +280,6 @@ impl Sweep {
             }
         }
         let cct = check.cct(f.cct.as_ref())?;
-        let design_file = if x.parameter.is_design() || y.parameter.is_design() {
-            Some(Designs::design_file(&case)?)
-        } else {
-            None
-        };
         let name = f.name.unwrap_or_else(|| {
             source
                 .file_stem()
@@ -318,7 +298,6 @@ impl Sweep {
             x,
             y,
             cct,
-            design_file,
         })
     }
 }

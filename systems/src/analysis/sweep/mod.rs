@@ -46,9 +46,9 @@ use serde::Serialize;
 
 use super::AnalysisError;
 use super::cct::{Cct, CctOptions, CctStatus, case_cct};
-use super::run::{Designs, prepare, simulate_case};
+use super::run::{design, prepare, simulate_case};
 use crate::cases::{Case, ControllerKind, LineReading};
-use crate::design_file::DesignFile;
+use crate::design_file::DesignedLoop;
 use crate::plant::{LossOfSynchronism, Outcome};
 
 /// What a sweep evaluates in each cell.
@@ -87,8 +87,6 @@ pub struct Sweep {
     pub x: Axis,
     pub y: Axis,
     pub cct: CctOptions,
-    /// The design file the design-constant axes edit.
-    pub design_file: Option<DesignFile>,
 }
 
 /// The result of one cell.
@@ -176,7 +174,7 @@ impl Sweep {
         threads: Option<usize>,
         progress: &(dyn Fn() + Sync),
     ) -> Result<SweepResult, AnalysisError> {
-        let shared = Designs::load(&self.case, &self.controllers)?;
+        let shared = design(&self.case, &self.controllers)?;
         let n = threads.unwrap_or(0);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(n)
@@ -200,11 +198,11 @@ impl Sweep {
                 .par_iter()
                 .map(|&(reading, controller, iy, ix)| {
                     let (x, y) = (self.x.values[ix], self.y.values[iy]);
-                    let outcome = self.cell(&shared, reading, controller, x, y).unwrap_or_else(|e| {
-                        CellOutcome::Failed {
+                    let outcome = self
+                        .cell(shared.as_ref(), reading, controller, x, y)
+                        .unwrap_or_else(|e| CellOutcome::Failed {
                             problem: e.to_string(),
-                        }
-                    });
+                        });
                     progress();
                     Cell {
                         reading,
@@ -234,7 +232,7 @@ impl Sweep {
 
     fn cell(
         &self,
-        shared: &Designs,
+        shared: Option<&DesignedLoop>,
         reading: LineReading,
         kind: ControllerKind,
         x: f64,
@@ -243,21 +241,19 @@ impl Sweep {
         let mut case = self.case.clone();
         let edits_design =
             kind.is_derived() && (self.x.parameter.is_design() || self.y.parameter.is_design());
-        let mut design = self.design_file.clone().filter(|_| edits_design);
         for (axis, v) in [(&self.x, x), (&self.y, y)] {
             if axis.parameter.is_design() && !edits_design {
                 continue;
             }
-            apply::apply(&mut case, design.as_mut(), &axis.parameter, v, self.cct.reclosing)?;
+            apply::apply(&mut case, &axis.parameter, v, self.cct.reclosing)?;
         }
-        let own;
-        let designs = match &design {
-            Some(file) => {
-                own = Designs::from_file(&case, file)?;
-                &own
-            }
-            None => shared,
+        // A cell that edits the design designs its own; the others share one.
+        let own = if edits_design {
+            design(&case, &[kind])?
+        } else {
+            None
         };
+        let designs = own.as_ref().or(shared);
         let prepared = prepare(&case, reading)?;
         Ok(match self.metric {
             Metric::Stable => {

@@ -129,6 +129,29 @@ impl Network {
         self.lines.iter().position(|l| l.name == name).map(LineId)
     }
 
+    /// The same buses with every line replaced by what `map` returns for it (none, itself,
+    /// edited, or several circuits), re-validated: the one way to derive a network from
+    /// another (a line split into parallel circuits, a scaled reactance). `map` receives the
+    /// line's id; the result pairs each new line with the id of the line it came from.
+    pub fn with_lines(
+        &self,
+        mut map: impl FnMut(LineId, &LineData) -> Vec<LineData>,
+    ) -> Result<(Network, Vec<LineId>), NetworkError> {
+        let mut nb = NetworkBuilder::new();
+        for bus in &self.buses {
+            let id = nb.push_bus(bus.name.clone(), bus.kind)?;
+            nb.set_shunt(id, bus.shunt_g, bus.shunt_b)?;
+        }
+        let mut origin = Vec::with_capacity(self.lines.len());
+        for (k, line) in self.lines.iter().enumerate() {
+            for new in map(LineId(k), line) {
+                nb.add_line(new)?;
+                origin.push(LineId(k));
+            }
+        }
+        Ok((nb.build()?, origin))
+    }
+
     /// The infinite buses in bus order; this is also their order among the kept nodes of a
     /// [`ReducedNetwork`] (after the machines).
     pub fn infinite_buses(&self) -> Vec<BusId> {

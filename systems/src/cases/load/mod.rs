@@ -1,0 +1,162 @@
+//! Loading a case file: the TOML text into the schema of `super::file`, then validated into
+//! the plain types of `super::case` and `super::settings` — ranges, references between buses,
+//! lines, machines and the fault — with errors that name the file and key. One file per
+//! part: the network and machines, the fault, the run settings.
+
+mod fault;
+mod network;
+mod settings;
+
+use std::path::Path;
+
+pub(crate) use settings::{resolve, select};
+
+use super::case::{Case, ControlLoop, LineReading};
+use super::error::CaseError;
+use super::file::{CaseFile, OneOrMany};
+use crate::plant::{Disturbance, Setpoint};
+
+/// The text of a case or sweep file; an unreadable file is a [`CaseError::Io`] naming it.
+pub fn read_text(path: &Path) -> Result<String, CaseError> {
+    std::fs::read_to_string(path).map_err(|source| CaseError::Io {
+        file: path.to_path_buf(),
+        source,
+    })
+}
+
+impl Case {
+    /// Reads and validates a case file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, CaseError> {
+        let path = path.as_ref();
+        Self::parse(&read_text(path)?, path)
+    }
+
+    /// Validates case-file text; `source` names it in errors.
+    pub fn parse(text: &str, source: &Path) -> Result<Self, CaseError> {
+        let file: CaseFile = toml::from_str(text).map_err(|e| CaseError::Parse {
+            file: source.to_path_buf(),
+            source: Box::new(e),
+        })?;
+        Loader { file: source }.case(file)
+    }
+}
+
+/// Validation with the file name at hand.
+pub(crate) struct Loader<'a> {
+    pub file: &'a Path,
+}
+
+impl Loader<'_> {
+    pub(super) fn invalid(&self, key: impl Into<String>, problem: impl Into<String>) -> CaseError {
+        CaseError::Invalid {
+            file: self.file.to_path_buf(),
+            key: key.into(),
+            problem: problem.into(),
+        }
+    }
+
+    pub(super) fn positive(&self, key: String, v: f64) -> Result<f64, CaseError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.invalid(key, format!("must be positive, got {v}")))
+        }
+    }
+
+    pub fn case(&self, f: CaseFile) -> Result<Case, CaseError> {
+        if f.name.trim().is_empty() {
+            return Err(self.invalid("name", "must not be empty"));
+        }
+        let control_loop = match f.control_loop.as_str() {
+            "excitation" => ControlLoop::Excitation,
+            "steam_valve" => ControlLoop::SteamValve,
+            other => {
+                return Err(self.invalid(
+                    "control_loop",
+                    format!("expected \"excitation\" or \"steam_valve\", got \"{other}\""),
+                ));
+            }
+        };
+        let omega0 = self.positive("omega0".into(), f.omega0)?;
+        let horizon = self.positive("horizon".into(), f.horizon)?;
+        let network = self.network(&f)?;
+        if f.machines.is_empty() {
+            return Err(self.invalid("machines", "no [[machines]] given (need at least one)"));
+        }
+        let mut machines = Vec::new();
+        let mut setpoints = Vec::new();
+        let mut printed = Vec::new();
+        for (k, m) in f.machines.iter().enumerate() {
+            let key = |field: &str| format!("machines[{k}].{field}");
+            if f.machines[..k].iter().any(|o| o.name == m.name) {
+                return Err(self.invalid(key("name"), format!("duplicate machine name `{}`", m.name)));
+            }
+            machines.push(self.machine(k, m, &f.limits, &network)?);
+            if !m.p_m.is_finite() {
+                return Err(self.invalid(key("p_m"), format!("must be finite, got {}", m.p_m)));
+            }
+            self.positive(key("v_t"), m.v_t)?;
+            setpoints.push(Setpoint {
+                p_m: m.p_m,
+                v_t: m.v_t,
+            });
+            printed.push(m.delta0_printed_deg);
+        }
+        let disturbance = match &f.disturbance {
+            None => Disturbance::none(),
+            Some(d) => {
+                let values = match &d.d {
+                    OneOrMany::One(v) => vec![*v; machines.len()],
+                    OneOrMany::Many(v) => v.clone(),
+                };
+                if values.len() != machines.len() {
+                    return Err(self.invalid(
+                        "disturbance.d",
+                        format!("{} values for {} machines", values.len(), machines.len()),
+                    ));
+                }
+                if values.iter().any(|v| !v.is_finite()) {
+                    return Err(self.invalid("disturbance.d", "values must be finite"));
+                }
+                if !(d.t_on.is_finite() && d.t_on >= 0.0) {
+                    return Err(self.invalid("disturbance.t_on", format!("must be ≥ 0, got {}", d.t_on)));
+                }
+                if let Some(off) = d.t_off
+                    && !(off.is_finite() && off > d.t_on)
+                {
+                    return Err(self.invalid("disturbance.t_off", format!("must come after t_on, got {off}")));
+                }
+                Disturbance {
+                    d: values,
+                    t_on: d.t_on,
+                    t_off: d.t_off,
+                }
+            }
+        };
+        let (fault, readings) = match &f.fault {
+            None => (None, vec![LineReading::Single]),
+            Some(fault) => self.fault(fault, &network)?,
+        };
+        let controller = self.controller(f.controller.as_ref(), control_loop, machines.len())?;
+        let (options, metrics) = self.solver(f.solver.as_ref())?;
+        Ok(Case {
+            name: f.name,
+            title: f.title,
+            source: self.file.to_path_buf(),
+            control_loop,
+            omega0,
+            horizon,
+            saturation: f.saturation,
+            network,
+            machines,
+            setpoints,
+            printed_delta0_deg: printed,
+            disturbance,
+            fault,
+            readings,
+            controller,
+            options,
+            metrics,
+        })
+    }
+}
