@@ -1,0 +1,503 @@
+//! The shipped networks: import, machine reduction, power flow against the stored solutions,
+//! and the errors on bad input.
+
+use std::path::{Path, PathBuf};
+
+use grid::GridError;
+use grid::dyr::read_dyr;
+use grid::machines::{MachineModel, reduce};
+use grid::model::{BusKind, Network};
+use grid::powerflow::{Options, load_admittances, solve};
+use grid::read_network;
+
+fn data(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../data/networks")
+        .join(rel)
+}
+
+fn net(rel: &str) -> Network {
+    read_network(data(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"))
+}
+
+fn flat() -> Options {
+    Options {
+        flat_start: true,
+        ..Options::default()
+    }
+}
+
+/// Largest |ΔVm| (p.u.) and |ΔVa| (degrees) between the solution and the stored voltages,
+/// the angles compared relative to the first slack bus.
+fn deviation(network: &Network, options: &Options) -> (f64, f64, usize) {
+    let flow = solve(network, options).unwrap();
+    let slack = network
+        .buses
+        .iter()
+        .position(|b| b.kind == BusKind::Slack)
+        .unwrap();
+    let shift = flow.buses[slack].va_deg - network.buses[slack].va_deg;
+    let mut dv: f64 = 0.0;
+    let mut da: f64 = 0.0;
+    for (b, r) in network.buses.iter().zip(&flow.buses) {
+        assert_eq!(b.id, r.id);
+        dv = dv.max((b.vm - r.vm).abs());
+        da = da.max((b.va_deg - (r.va_deg - shift)).abs());
+    }
+    (dv, da, flow.iterations)
+}
+
+const SHIPPED_NETWORKS: &[&str] = &[
+    "matpower/case9.m",
+    "matpower/case39.m",
+    "matpower/case_ACTIVSg2000.m",
+    "psse/kundur/kundur.raw",
+    "psse/ieee14/ieee14.raw",
+    "psse/npcc/npcc.raw",
+    "psse/wecc/wecc.raw",
+];
+
+const SHIPPED_DYR: &[&str] = &[
+    "psse/ieee39/ieee39.dyr",
+    "psse/kundur/kundur_full.dyr",
+    "psse/kundur/kundur_gencls.dyr",
+    "psse/ieee14/ieee14.dyr",
+    "psse/npcc/npcc_full.dyr",
+    "psse/wecc/wecc_full.dyr",
+    "psse/wecc/wecc_gencls.dyr",
+];
+
+#[test]
+fn every_shipped_file_imports() {
+    let expected = [
+        (9, 3),
+        (39, 10),
+        (2000, 432),
+        (10, 4),
+        (14, 5),
+        (140, 48),
+        (179, 29),
+    ];
+    for (rel, (buses, gens)) in SHIPPED_NETWORKS.iter().zip(expected) {
+        let n = net(rel);
+        assert_eq!(n.buses.len(), buses, "{rel}: buses");
+        assert_eq!(n.generators.len(), gens, "{rel}: generators");
+        assert_eq!(n.base_mva, 100.0, "{rel}");
+    }
+    for rel in SHIPPED_DYR {
+        let d = read_dyr(data(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        assert!(!d.machines.is_empty(), "{rel}");
+    }
+}
+
+#[test]
+fn case39_reproduces_the_stored_solution() {
+    let network = net("matpower/case39.m");
+    let flow = solve(&network, &flat()).unwrap();
+    assert!(flow.max_mismatch < 1e-8);
+    for (b, r) in network.buses.iter().zip(&flow.buses) {
+        assert!(
+            (b.vm - r.vm).abs() < 1e-6,
+            "bus {}: vm {} vs {}",
+            b.id,
+            r.vm,
+            b.vm
+        );
+        assert!(
+            (b.va_deg - r.va_deg).abs() < 1e-4,
+            "bus {}: va {} vs {}",
+            b.id,
+            r.va_deg,
+            b.va_deg
+        );
+    }
+    // The generators' stored Pg/Qg: slack P and every Q.
+    let stored = [
+        (30, 250.0, 161.762),
+        (31, 677.871, 221.574),
+        (39, 1000.0, 78.4674),
+    ];
+    for (bus, pg, qg) in stored {
+        let g = flow.generators.iter().find(|g| g.bus == bus).unwrap();
+        assert!((g.pg * 100.0 - pg).abs() < 1e-2, "bus {bus}: pg {}", g.pg);
+        assert!((g.qg * 100.0 - qg).abs() < 1e-2, "bus {bus}: qg {}", g.qg);
+    }
+}
+
+#[test]
+fn activsg2000_converges() {
+    let network = net("matpower/case_ACTIVSg2000.m");
+    assert_eq!(network.skipped.generators, 112, "out-of-service generators");
+    for options in [Options::default(), flat()] {
+        let flow = solve(&network, &options).unwrap();
+        assert!(flow.max_mismatch < 1e-8);
+        assert!(flow.iterations <= 10, "{} iterations", flow.iterations);
+    }
+    // The stored point is not a solution of this model (some generator buses sit away from
+    // their generators' Vg, e.g. bus 4195 at 1.0352 with Vg = 1.0: the source's remote
+    // regulation, not in MATPOWER's data): only the size of the deviation is checked.
+    let (dv, da, it) = deviation(&network, &flat());
+    eprintln!("ACTIVSg2000: {it} iterations, |ΔVm| ≤ {dv:.2e} p.u., |ΔVa| ≤ {da:.2e}°");
+    assert!(
+        dv < 0.04 && da < 1.0,
+        "deviation from the stored case: {dv} p.u., {da}°"
+    );
+}
+
+#[test]
+fn psse_cases_reproduce_their_stored_voltages() {
+    // The .raw files store a point solved with the generators' reactive limits enforced,
+    // printed to 5 decimals (p.u.) and 4 decimals (degrees).
+    let q_limits = Options {
+        q_limits: true,
+        ..flat()
+    };
+    for rel in [
+        "psse/kundur/kundur.raw",
+        "psse/ieee14/ieee14.raw",
+        "psse/npcc/npcc.raw",
+        "psse/wecc/wecc.raw",
+    ] {
+        let network = net(rel);
+        let (dv, da, it) = deviation(&network, &q_limits);
+        eprintln!("{rel}: {it} iterations, |ΔVm| ≤ {dv:.2e} p.u., |ΔVa| ≤ {da:.2e}°");
+        assert!(dv < 2e-5 && da < 5e-3, "{rel}: {dv} p.u., {da}°");
+        // Without the limits the flow converges too; only IEEE 14 has generators past them.
+        let free = solve(&network, &flat()).unwrap();
+        assert!(free.max_mismatch < 1e-8, "{rel}");
+    }
+}
+
+#[test]
+fn kundur_gencls_gives_four_classical_machines() {
+    let network = net("psse/kundur/kundur.raw");
+    let dyr = read_dyr(data("psse/kundur/kundur_gencls.dyr")).unwrap();
+    let m = reduce(&network, &dyr, &[]).unwrap();
+    assert_eq!(m.machines.len(), 4);
+    assert!(m.machines.iter().all(|m| m.model == MachineModel::Classical));
+    assert!(m.machines.iter().all(|m| m.xdp > 0.0 && m.h > 0.0));
+    assert_eq!(
+        m.warning.as_deref(),
+        Some("unused .dyr records: Toggle ×1 (ANDES event record)")
+    );
+}
+
+#[test]
+fn kundur_full_gives_one_axis_machines_with_tgov1() {
+    let network = net("psse/kundur/kundur.raw");
+    let dyr = read_dyr(data("psse/kundur/kundur_full.dyr")).unwrap();
+    let m = reduce(&network, &dyr, &[]).unwrap();
+    assert_eq!(m.machines.len(), 4);
+    let g1 = m.machines.iter().find(|m| m.bus == 1).unwrap();
+    let gen1 = network.generators.iter().find(|g| g.bus == 1).unwrap();
+    let ratio = gen1.mbase / network.base_mva;
+    // GENROU: T'do = 8, H = 6.5, Xd = 1.8, Xq = 1.7, X'd = 0.3 on MBASE.
+    let MachineModel::OneAxis { td0p, xd, xq } = g1.model else {
+        panic!("{:?}", g1.model)
+    };
+    assert_eq!(td0p, 8.0);
+    assert!((g1.h - 6.5 * ratio).abs() < 1e-12);
+    assert!((xd - 1.8 / ratio).abs() < 1e-12);
+    assert!((xq - 1.7 / ratio).abs() < 1e-12);
+    assert!((g1.xdp - 0.3 / ratio).abs() < 1e-12);
+    // TGOV1: R = 0.05, T1 = 0.49, T3 = 7.
+    let t = g1.turbine.as_ref().unwrap();
+    assert_eq!((t.source, t.t_e, t.t_m, t.k_m), ("TGOV1", 0.49, 7.0, 1.0));
+    assert!((t.r - 0.05 / ratio).abs() < 1e-12);
+    let warning = m.warning.unwrap();
+    assert!(warning.contains("EXDC2 ×4"), "{warning}");
+    assert!(warning.contains("Toggle ×1 (ANDES event record)"), "{warning}");
+}
+
+#[test]
+fn unused_records_are_reported_in_one_warning() {
+    let network = net("psse/wecc/wecc.raw");
+    let dyr = read_dyr(data("psse/wecc/wecc_full.dyr")).unwrap();
+    let m = reduce(&network, &dyr, &[]).unwrap();
+    assert_eq!(m.machines.len(), 29);
+    assert_eq!(
+        m.warning.as_deref(),
+        Some("unused .dyr records: ESDC2A ×8, ESST3A ×4, EXST1 ×17, IEEEST ×4, ST2CUT ×25")
+    );
+    // IEEEG1 on every machine.
+    assert!(
+        m.machines
+            .iter()
+            .all(|m| m.turbine.as_ref().is_some_and(|t| t.source == "IEEEG1"))
+    );
+
+    let network = net("psse/ieee14/ieee14.raw");
+    let dyr = read_dyr(data("psse/ieee14/ieee14.dyr")).unwrap();
+    let m = reduce(&network, &dyr, &[]).unwrap();
+    let w = m.warning.unwrap();
+    assert!(
+        w.contains("Toggle ×2 (ANDES event record)") && w.contains("IEEEST ×1"),
+        "{w}"
+    );
+}
+
+#[test]
+fn npcc_mixes_classical_and_one_axis() {
+    let network = net("psse/npcc/npcc.raw");
+    let dyr = read_dyr(data("psse/npcc/npcc_full.dyr")).unwrap();
+    let m = reduce(&network, &dyr, &[]).unwrap();
+    let classical = m
+        .machines
+        .iter()
+        .filter(|m| m.model == MachineModel::Classical)
+        .count();
+    assert_eq!((m.machines.len(), classical), (48, 21));
+}
+
+#[test]
+fn ieee39_machines_on_the_100_mva_base() {
+    let network = net("matpower/case39.m");
+    let dyr = read_dyr(data("psse/ieee39/ieee39.dyr")).unwrap();
+    let m = reduce(&network, &dyr, &[]).unwrap();
+    assert_eq!(m.machines.len(), 10);
+    let g30 = m.machines.iter().find(|m| m.bus == 30).unwrap();
+    assert_eq!((g30.h, g30.xdp), (42.0, 0.031));
+    assert_eq!(m.warning, None);
+}
+
+#[test]
+fn a_generator_without_a_record_is_named_unless_infinite() {
+    let network = net("matpower/case39.m");
+    let mut dyr = read_dyr(data("psse/ieee39/ieee39.dyr")).unwrap();
+    dyr.machines.retain(|m| m.bus != 39);
+    let e = reduce(&network, &dyr, &[]).unwrap_err();
+    assert!(
+        matches!(e, GridError::MissingDynamics { bus: 39, ref id } if id == "1"),
+        "{e}"
+    );
+    assert!(e.to_string().contains("bus 39 id \"1\""), "{e}");
+    let m = reduce(&network, &dyr, &[(39, "1")]).unwrap();
+    let g39 = m.machines.iter().find(|m| m.bus == 39).unwrap();
+    assert_eq!(g39.model, MachineModel::InfiniteBus);
+}
+
+#[test]
+fn non_positive_transient_reactance_and_inertia_are_errors() {
+    let network = net("psse/kundur/kundur.raw");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let text = std::fs::read_to_string(data("psse/kundur/kundur_full.dyr")).unwrap();
+    // Machine 2's X'd (0.30000 on its first line of constants) set to 0.
+    let bad = text.replacen(
+        "      2 'GENROU' 1     8.0000      0.30000E-01  0.40000      0.50000E-01\n          6.5000       0.0000       1.8000       1.7000      0.30000",
+        "      2 'GENROU' 1     8.0000      0.30000E-01  0.40000      0.50000E-01\n          6.5000       0.0000       1.8000       1.7000      0.0",
+        1,
+    );
+    assert_ne!(bad, text);
+    let path = dir.join("xdp_zero.dyr");
+    std::fs::write(&path, bad).unwrap();
+    let e = reduce(&network, &read_dyr(&path).unwrap(), &[]).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "generator at bus 2 id \"1\" (GENROU): X'd = 0 must be positive"
+    );
+    let path = dir.join("h_zero.dyr");
+    std::fs::write(&path, "3 'GENCLS' 1 0.0 0.0 /\n").unwrap();
+    let mut dyr = read_dyr(&path).unwrap();
+    let full = read_dyr(data("psse/kundur/kundur_gencls.dyr")).unwrap();
+    dyr.machines
+        .extend(full.machines.into_iter().filter(|m| m.bus != 3));
+    let e = reduce(&network, &dyr, &[]).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "generator at bus 3 id \"1\" (GENCLS): H = 0 must be positive"
+    );
+}
+
+#[test]
+fn a_malformed_dyr_names_file_line_and_field() {
+    let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad_field.dyr");
+    std::fs::write(
+        &path,
+        "1 'GENCLS' 1 13.0 0.0 /\n2 'TGOV1' 1 0.05 0.49\n   33.0 0.4 2.1 seven 0.0 /\n",
+    )
+    .unwrap();
+    let e = read_dyr(&path).unwrap_err();
+    let GridError::Parse { line, ref field, .. } = e else {
+        panic!("{e:?}")
+    };
+    assert_eq!((line, field.as_str()), (3, "T3"));
+    assert!(
+        e.to_string()
+            .starts_with(&format!("{}:3: field T3:", path.display())),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_isolated_load_bus_is_an_island() {
+    let mut network = net("matpower/case9.m");
+    // Bus 5 hangs on lines 4–5 and 5–6.
+    network.lines.retain(|l| l.from != 5 && l.to != 5);
+    let e = solve(&network, &Options::default()).unwrap_err();
+    assert!(
+        matches!(e, GridError::Island { ref buses } if buses == &[5]),
+        "{e}"
+    );
+    assert_eq!(e.to_string(), "island without slack or generator: bus 5");
+}
+
+#[test]
+fn an_island_with_a_generator_gets_its_own_reference() {
+    let mut network = net("matpower/case9.m");
+    // Generator 3 hangs on its step-up branch 3–6 alone.
+    network.lines.retain(|l| (l.from, l.to) != (3, 6));
+    // The island {3} has a generator: it becomes its own reference.
+    let flow = solve(&network, &Options::default());
+    match flow {
+        Ok(f) => assert_eq!(f.added_references, vec![3]),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+#[test]
+fn divergence_names_the_worst_bus() {
+    let mut network = net("matpower/case9.m");
+    for l in &mut network.loads {
+        l.p *= 20.0;
+        l.q *= 20.0;
+    }
+    let e = solve(
+        &network,
+        &Options {
+            max_iterations: 15,
+            ..Options::default()
+        },
+    )
+    .unwrap_err();
+    match e {
+        GridError::Diverged {
+            iterations,
+            mismatch,
+            bus,
+        } => {
+            assert!(mismatch > 1e-8 && network.bus_index(bus).is_some());
+            assert!(iterations <= 15);
+        }
+        GridError::SingularJacobian { .. } => {}
+        other => panic!("{other}"),
+    }
+}
+
+#[test]
+fn q_limits_hold_when_enforced() {
+    let mut network = net("matpower/case9.m");
+    // Generator 2 limited to ±5 MVAr: it must end at its limit as a PQ bus.
+    for g in &mut network.generators {
+        if g.bus == 2 {
+            g.qmax = 0.05;
+            g.qmin = -0.05;
+        }
+    }
+    let free = solve(&network, &Options::default()).unwrap();
+    let q_free = free.generators.iter().find(|g| g.bus == 2).unwrap().qg;
+    assert!(q_free.abs() > 0.05, "the test needs an active limit: {q_free}");
+    let held = solve(
+        &network,
+        &Options {
+            q_limits: true,
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    let g2 = held.generators.iter().find(|g| g.bus == 2).unwrap();
+    assert!((g2.qg.abs() - 0.05).abs() < 1e-7, "qg = {}", g2.qg);
+    let b2 = held.buses.iter().find(|b| b.id == 2).unwrap();
+    assert_eq!(b2.kind, BusKind::Pq);
+}
+
+#[test]
+fn loads_as_admittances_draw_the_same_power() {
+    let network = net("matpower/case39.m");
+    let flow = solve(&network, &Options::default()).unwrap();
+    let y = load_admittances(&network, &flow).unwrap();
+    for l in &network.loads {
+        let b = flow.buses.iter().find(|b| b.id == l.bus).unwrap();
+        let ya = y.iter().find(|y| y.bus == l.bus).unwrap();
+        let v2 = b.vm * b.vm;
+        // S = V conj(Y V) = |V|² conj(Y) = |V|² (G − jB).
+        assert!((ya.g * v2 - l.p).abs() < 1e-12);
+        assert!((-ya.b * v2 - l.q).abs() < 1e-12);
+    }
+}
+
+/// Write `rel` with line `line` (1-based) edited by `edit` into the test scratch directory.
+fn corrupt(rel: &str, name: &str, line: usize, edit: impl Fn(&str) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(data(rel)).unwrap();
+    let lines: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(k, l)| if k + 1 == line { edit(l) } else { l.to_string() })
+        .collect();
+    assert_ne!(
+        lines.join("\n"),
+        text.lines().collect::<Vec<_>>().join("\n"),
+        "no edit"
+    );
+    let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    path
+}
+
+fn parse_error(path: &Path) -> (usize, String, String) {
+    match read_network(path) {
+        Err(e @ GridError::Parse { .. }) => {
+            let text = e.to_string();
+            let GridError::Parse { line, field, .. } = e else {
+                unreachable!()
+            };
+            assert!(text.starts_with(&path.display().to_string()), "{text}");
+            (line, field, text)
+        }
+        other => panic!("{}: {other:?}", path.display()),
+    }
+}
+
+#[test]
+fn a_malformed_matpower_file_names_line_and_field() {
+    // case9.m line 33: bus 5, `Pd` = 90.
+    let path = corrupt("matpower/case9.m", "bad_pd.m", 33, |l| l.replacen("90", "9O", 1));
+    let (line, field, text) = parse_error(&path);
+    assert_eq!((line, field.as_str()), (33, "Pd"), "{text}");
+    assert!(
+        text.ends_with(":33: field Pd: mpc.bus: \"9O\" is not a number"),
+        "{text}"
+    );
+    // case39.m line 127: generator at bus 30, `Qg` = 161.762.
+    let path = corrupt("matpower/case39.m", "bad_qg.m", 127, |l| {
+        l.replacen("161.762", "16l.762", 1)
+    });
+    let (line, field, text) = parse_error(&path);
+    assert_eq!((line, field.as_str()), (127, "Qg"), "{text}");
+}
+
+#[test]
+fn a_malformed_raw_file_names_line_and_field() {
+    let rel = "psse/kundur/kundur.raw";
+    // Line 20: generator 2, PG = 700.000.
+    let path = corrupt(rel, "bad_pg.raw", 20, |l| l.replacen("700.000", "7x0.000", 1));
+    let (line, field, text) = parse_error(&path);
+    assert_eq!((line, field.as_str()), (20, "PG"), "{text}");
+    assert!(
+        text.ends_with(":20: field PG: generator record: \"7x0.000\" is not a number"),
+        "{text}"
+    );
+    // Line 26: branch 6–7, X = 2.00000E-2.
+    let path = corrupt(rel, "bad_x.raw", 26, |l| {
+        l.replacen("2.00000E-2", "2.0000QE-2", 1)
+    });
+    assert_eq!(parse_error(&path).1, "X");
+    // Line 5: bus 2, BASKV = 20.0000.
+    let path = corrupt(rel, "bad_kv.raw", 5, |l| l.replacen("20.0000", "2o.0000", 1));
+    assert_eq!(parse_error(&path).1, "BASKV");
+    // Line 37: the impedance line of the first transformer, X1-2 = 1.20000E-2.
+    let path = corrupt(rel, "bad_x12.raw", 37, |l| {
+        l.replacen("1.20000E-2", "1.2000#E-2", 1)
+    });
+    let (line, field, text) = parse_error(&path);
+    assert_eq!((line, field.as_str()), (37, "X1-2"), "{text}");
+}
