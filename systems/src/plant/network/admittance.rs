@@ -64,6 +64,15 @@ impl Stamp {
         self.y[(b, a)] -= ya;
     }
 
+    /// Adds a transformer branch from `a` (tap side) to `b`: series `ys`, charging `half`
+    /// per end, ratio `t` (MATPOWER's branch model, see [`super::Transformer`]).
+    fn transformer(&mut self, a: usize, b: usize, ys: C64, half: C64, t: C64) {
+        self.y[(a, a)] += (ys + half) / t.norm_sqr();
+        self.y[(a, b)] -= ys / t.conj();
+        self.y[(b, a)] -= ys / t;
+        self.y[(b, b)] += ys + half;
+    }
+
     /// Adds a shunt admittance from node `a` to ground.
     fn shunt(&mut self, a: usize, ya: C64) {
         self.y[(a, a)] += ya;
@@ -169,6 +178,12 @@ pub fn admittance_matrix(
                 }
                 _ => None,
             });
+        if let Some(tr) = network.transformer(super::LineId(k)) {
+            // `Fault::validate` refuses a fault strictly inside a transformer branch.
+            let half = C64::new(0.0, 0.5 * line.b_charging);
+            stamp.transformer(a, b, series_admittance(line.r, line.x), half, tr.ratio());
+            continue;
+        }
         match split {
             None => {
                 stamp.branch(a, b, series_admittance(line.r, line.x));

@@ -95,6 +95,13 @@ impl Fault {
                         problem: format!("fault location λ must lie in [0, 1], got {lambda}"),
                     });
                 }
+                if lambda > 0.0 && lambda < 1.0 && network.transformer(line).is_some() {
+                    return Err(NetworkError::InvalidFault {
+                        fault: describe(),
+                        problem: "a fault inside a transformer branch is not modelled (put it at an end, λ = 0 or 1)"
+                            .into(),
+                    });
+                }
                 let end = if lambda <= 0.0 {
                     Some(network.lines()[line.0].from)
                 } else if lambda >= 1.0 {

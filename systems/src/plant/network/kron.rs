@@ -10,6 +10,8 @@ type C64 = Complex<f64>;
 
 /// The network seen from the kept nodes: `n` machines then the infinite buses.
 /// `g + j b` is the reduced admittance matrix; the paper's model uses `b` only (lossless).
+/// Without phase shifters it is symmetric; with one, `G_ij ≠ G_ji` and `B_ij ≠ B_ji`, and
+/// every sum of (8)–(11) reads row `i` (the current into node `i` is `Σ_j Y_ij V_j`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReducedNetwork {
     /// Conductance part `G_ij` (zero for a lossless network).
@@ -36,7 +38,8 @@ impl ReducedNetwork {
 }
 
 /// Eliminates the nodes `eliminate` of `y`, keeping `keep` (in that order):
-/// `Y_kk − Y_ke Y_ee⁻¹ Y_ek`. Errors if `Y_ee` is singular.
+/// `Y_kk − Y_ke Y_ee⁻¹ Y_ek`. Errors if `Y_ee` is singular. Nothing assumes symmetry: the
+/// LU factorization is a general one with partial pivoting, so phase shifters reduce as well.
 pub fn kron_reduce(
     y: &DMatrix<C64>,
     keep: &[usize],

@@ -8,6 +8,12 @@
 //!
 //! The paper's network is lossless, so `R = 0` everywhere; the resistance and the conductance
 //! part `G_ij` of the reduced matrix are kept in the data model so losses can be added.
+//!
+//! A circuit may be a transformer: an off-nominal tap ratio and a phase shift at its `from`
+//! end ([`Transformer`], [`NetworkBuilder::add_transformer`]), stamped as MATPOWER's branch
+//! model. A phase shifter makes `Y` (and the reduced matrix) non-symmetric. The ratio is kept
+//! beside the line rather than in [`LineData`], so every existing way of building a line (a
+//! plain circuit, ratio 1) is unchanged.
 
 mod admittance;
 mod fault;
@@ -92,12 +98,42 @@ impl LineData {
     }
 }
 
+/// The ideal transformer of a branch, at its `from` end: complex ratio
+/// `t = tap · e^{j shift}` (MATPOWER's `TAP`, `SHIFT` in radians). With the series admittance
+/// `y_s = 1/(r + j x)` and the charging `b` of the [`LineData`], the branch stamps
+///
+/// ```text
+/// Y_ff = (y_s + j b/2) / |t|²    Y_ft = −y_s / conj(t)
+/// Y_tf = −y_s / t                Y_tt =  y_s + j b/2
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transformer {
+    /// Off-nominal tap ratio `|t|` (p.u.), `> 0`; 1 is nominal.
+    pub tap: f64,
+    /// Phase shift `arg t` (rad), finite; positive shifts the `from` side ahead.
+    pub shift: f64,
+}
+
+impl Transformer {
+    /// `t = tap · e^{j shift}`.
+    pub fn ratio(&self) -> nalgebra::Complex<f64> {
+        nalgebra::Complex::from_polar(self.tap, self.shift)
+    }
+
+    /// True for a phase shifter (`shift ≠ 0`): the branch's stamp is not symmetric.
+    pub fn shifts_phase(&self) -> bool {
+        self.shift != 0.0
+    }
+}
+
 /// A validated network: unique names, lines between distinct existing buses, physical
 /// impedances. Build it with [`NetworkBuilder`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Network {
     buses: Vec<Bus>,
     lines: Vec<LineData>,
+    /// Per line: its transformer, `None` for a plain circuit.
+    transformers: Vec<Option<Transformer>>,
 }
 
 impl Network {
@@ -119,6 +155,16 @@ impl Network {
         self.lines.get(id.0)
     }
 
+    /// The transformer of a line; `None` for a plain circuit (or an unknown line).
+    pub fn transformer(&self, id: LineId) -> Option<Transformer> {
+        self.transformers.get(id.0).copied().flatten()
+    }
+
+    /// True when some circuit is a phase shifter (the reduced matrix is then non-symmetric).
+    pub fn has_phase_shifter(&self) -> bool {
+        self.transformers.iter().flatten().any(Transformer::shifts_phase)
+    }
+
     /// Looks a bus up by name.
     pub fn bus_id(&self, name: &str) -> Option<BusId> {
         self.buses.iter().position(|b| b.name == name).map(BusId)
@@ -132,7 +178,8 @@ impl Network {
     /// The same buses with every line replaced by what `map` returns for it (none, itself,
     /// edited, or several circuits), re-validated: the one way to derive a network from
     /// another (a line split into parallel circuits, a scaled reactance). `map` receives the
-    /// line's id; the result pairs each new line with the id of the line it came from.
+    /// line's id; the result pairs each new line with the id of the line it came from. Every
+    /// circuit derived from a transformer keeps its ratio.
     pub fn with_lines(
         &self,
         mut map: impl FnMut(LineId, &LineData) -> Vec<LineData>,
@@ -145,7 +192,10 @@ impl Network {
         let mut origin = Vec::with_capacity(self.lines.len());
         for (k, line) in self.lines.iter().enumerate() {
             for new in map(LineId(k), line) {
-                nb.add_line(new)?;
+                match self.transformers[k] {
+                    None => nb.add_line(new)?,
+                    Some(tr) => nb.add_transformer(new, tr)?,
+                };
                 origin.push(LineId(k));
             }
         }
@@ -170,6 +220,7 @@ impl Network {
 pub struct NetworkBuilder {
     buses: Vec<Bus>,
     lines: Vec<LineData>,
+    transformers: Vec<Option<Transformer>>,
     names: BTreeMap<String, BusId>,
 }
 
@@ -249,7 +300,26 @@ impl NetworkBuilder {
             )));
         }
         self.lines.push(line);
+        self.transformers.push(None);
         Ok(LineId(self.lines.len() - 1))
+    }
+
+    /// Adds one transformer branch: the circuit `line` (its `r + j x` the series impedance,
+    /// its `b_charging` the charging) with the ideal transformer `ratio` at its `from` end.
+    /// The tap must be positive and finite, the shift finite.
+    pub fn add_transformer(&mut self, line: LineData, ratio: Transformer) -> Result<LineId, NetworkError> {
+        if !(ratio.tap.is_finite() && ratio.tap > 0.0 && ratio.shift.is_finite()) {
+            return Err(NetworkError::InvalidLine {
+                line: line.name,
+                problem: format!(
+                    "transformer needs a positive finite tap and a finite shift, got tap = {}, shift = {} rad",
+                    ratio.tap, ratio.shift
+                ),
+            });
+        }
+        let id = self.add_line(line)?;
+        self.transformers[id.0] = Some(ratio);
+        Ok(id)
     }
 
     /// Finishes the network.
@@ -260,6 +330,7 @@ impl NetworkBuilder {
         Ok(Network {
             buses: self.buses,
             lines: self.lines,
+            transformers: self.transformers,
         })
     }
 
