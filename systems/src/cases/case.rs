@@ -214,7 +214,9 @@ impl Case {
                 ),
                 InitError::NoConvergence { .. }
                 | InitError::SingularJacobian { .. }
-                | InitError::SetpointCount { .. } => {
+                | InitError::SetpointCount { .. }
+                | InitError::NoAngleReference
+                | InitError::PowerFlowMismatch { .. } => {
                     let points: Vec<String> = self
                         .machines
                         .iter()

@@ -66,6 +66,18 @@ pub enum InitError {
     NoConvergence { iterations: usize, residual: f64 },
     #[error("machine #{machine}: the steady state is not admissible: {problem}")]
     Infeasible { machine: usize, problem: String },
+    #[error(
+        "the network has no infinite bus: (P_m, V_t) set-points fix no angle reference and over-determine the power balance; initialize from a power-flow solution (Plant::initialize_from_power_flow)"
+    )]
+    NoAngleReference,
+    #[error(
+        "machine #{machine}: the power flow does not match the plant's network: P_g = {p_given:.6} at the terminal bus, but the reduced network gives P_e = {p_network:.6} (loads must be the bus shunts of the plant's network)"
+    )]
+    PowerFlowMismatch {
+        machine: usize,
+        p_given: f64,
+        p_network: f64,
+    },
     #[error("prefault network: {0}")]
     Network(#[from] NetworkError),
 }

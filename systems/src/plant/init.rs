@@ -104,6 +104,9 @@ impl Plant {
                 });
             }
         }
+        if self.network().infinite_buses().is_empty() {
+            return Err(InitError::NoAngleReference);
+        }
         let net = self.reduce_intact()?;
         let mut u = match &options.initial_guess {
             Some(guess) if guess.len() == n => {
@@ -179,7 +182,7 @@ impl Plant {
     }
 
     /// State vector with the given angles and EMFs, `ω = 0`, turbine at the set-points.
-    fn trial_state(&self, setpoints: &[Setpoint], u: &DVector<f64>) -> Vec<f64> {
+    pub(super) fn trial_state(&self, setpoints: &[Setpoint], u: &DVector<f64>) -> Vec<f64> {
         let n = self.n_machines();
         let mut x = vec![0.0; n * STATES_PER_MACHINE];
         for (i, (m, sp)) in self.machines().iter().zip(setpoints).enumerate() {
@@ -224,7 +227,7 @@ impl Plant {
         jac
     }
 
-    fn operating_point(
+    pub(super) fn operating_point(
         &self,
         net: &ReducedNetwork,
         setpoints: &[Setpoint],
