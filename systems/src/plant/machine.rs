@@ -17,7 +17,9 @@ pub struct MachineData {
     pub x_d: f64,
     /// `x'_d`, direct-axis transient reactance.
     pub x_d_prime: f64,
-    /// `x_T`, step-up transformer reactance.
+    /// `x_T`, step-up transformer reactance, `≥ 0`: 0 when the network models the
+    /// transformer as a branch (an imported network). `x'_d + x_T > 0` since `x'_d > 0`.
+    /// There is no armature resistance: the attachment is `j (x'_d + x_T)`.
     pub x_t: f64,
     /// `x_ad`, mutual (magnetising) reactance of Table 1. Informational: (1)–(13) do not
     /// use it.

@@ -25,7 +25,9 @@ impl Default for MetricsOptions {
     }
 }
 
-/// Figures of one machine.
+/// Figures of one machine. Angles are relative to the infinite bus, or — on a network
+/// without one ([`crate::plant::Trace::coi`]) — relative to the centre of inertia:
+/// `δ` below then reads `δ − δ_COI`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MachineMetrics {
     /// `max |δ − δ0|` (degrees).
@@ -90,15 +92,20 @@ pub fn run_metrics(result: &SimResult, op: &OperatingPoint, options: &MetricsOpt
         .machines
         .iter()
         .zip(&op.machines)
-        .map(|(m, m0)| {
-            let d0 = m0.delta0.to_degrees();
-            let last = m.delta_deg.len().saturating_sub(1);
-            let max_dev = m.delta_deg.iter().map(|d| (d - d0).abs()).fold(0.0, f64::max);
+        .enumerate()
+        .map(|(i, (m, m0))| {
+            // Without an infinite bus every angle figure is relative to the centre of inertia.
+            let relative = tr.delta_rel_coi_deg(i);
+            let (delta_deg, d0) = match (&relative, &tr.coi) {
+                (Some(rel), Some(coi)) => (rel, m0.delta0.to_degrees() - coi.delta0_deg),
+                _ => (&m.delta_deg, m0.delta0.to_degrees()),
+            };
+            let last = delta_deg.len().saturating_sub(1);
+            let max_dev = delta_deg.iter().map(|d| (d - d0).abs()).fold(0.0, f64::max);
             let max_w = m.omega.iter().map(|w| w.abs()).fold(0.0, f64::max);
             let settling_time = if stable && !tr.t.is_empty() {
-                let fin = m.delta_deg[last];
-                let k = m
-                    .delta_deg
+                let fin = delta_deg[last];
+                let k = delta_deg
                     .iter()
                     .rposition(|d| (d - fin).abs() > options.settle_band_deg);
                 Some(match k {
@@ -121,7 +128,7 @@ pub fn run_metrics(result: &SimResult, op: &OperatingPoint, options: &MetricsOpt
                 max_abs_delta_dev_deg: max_dev,
                 max_abs_omega: max_w,
                 settling_time,
-                final_delta_offset_deg: at(&m.delta_deg) - d0,
+                final_delta_offset_deg: at(delta_deg) - d0,
                 final_omega: at(&m.omega),
                 final_p_e_offset: at(&m.p_e) - m0.p_m0,
                 final_v_t_offset: at(&m.v_t) - m0.v_t0,

@@ -7,7 +7,9 @@
 //! # How the pieces meet
 //!
 //! [`Plant`] (network + [`MachineData`]) → [`Plant::initialize`] ([`Setpoint`]s →
-//! [`OperatingPoint`]) → one [`MachineControl`] per machine (built from the operating point,
+//! [`OperatingPoint`]; or [`Plant::initialize_from_power_flow`] from a solved power flow's
+//! [`TerminalState`]s, the way for imported networks and for networks without an infinite
+//! bus) → one [`MachineControl`] per machine (built from the operating point,
 //! e.g. [`ExcitationAdapter`] around a law `v_f(x)`) → [`simulate`] a [`Scenario`] with
 //! [`SimOptions`] → [`SimResult`] (outcome, [`Trace`]) → [`run_metrics`].
 //!
@@ -15,7 +17,9 @@
 //!
 //! | paper | identifier | unit | meaning |
 //! |---|---|---|---|
-//! | δ_i | `delta` | rad (traces: `delta_deg`) | angle of E'_q w.r.t. the infinite bus |
+//! | δ_i | `delta` | rad (traces: `delta_deg`) | angle of E'_q w.r.t. the infinite bus (without one: the power flow's reference) |
+//! | δ_COI, ω_COI | [`CoiTrace`] | deg, rad/s | centre of inertia `Σ H_i δ_i / Σ H_i`, `Σ H_i ω_i / Σ H_i` |
+//! | t, φ | [`Transformer`] `tap`, `shift` | p.u., rad | off-nominal ratio `t e^{jφ}` at a branch's `from` end |
 //! | ω_i | `omega` | rad/s | speed relative to ω0 |
 //! | ω0 | `omega0` | rad/s | synchronous speed, 314.159 |
 //! | E'_qi | `e_q_prime` | p.u. | q-axis transient EMF |
@@ -56,6 +60,21 @@
 //! - The valve range, rate and command limits are not in the paper; they are configurable
 //!   ([`ValveLimits`]), default `0 ≤ X_e ≤ 1` without rate or command limits.
 //!
+//! # Imported networks
+//!
+//! - Transformers are branches ([`NetworkBuilder::add_transformer`], MATPOWER's model); a
+//!   phase shifter makes the reduced matrix non-symmetric, which (8)–(11) handle (row `i`).
+//!   A fault strictly inside a transformer branch is refused.
+//! - A machine may hang on its bus without a step-up reactance (`x_T = 0`); the attachment is
+//!   `j (x'_d + x_T)`, with no armature resistance (r_a = 0 throughout the model).
+//! - Without an infinite bus all machines move in the synchronous frame and drift together:
+//!   loss of synchronism, the angle metrics and the figures use `δ_i − δ_COI`, and traces
+//!   carry the centre of inertia ([`Trace::coi`], CSV columns `delta_coi_deg, omega_coi`).
+//! - [`Trace::write_csv_with_names`] suffixes the columns with the machine names.
+//! - A classical machine (constant E', the energy-function studies) is the flux-decay
+//!   machine with `x_d = x'_d`, no saturation and the field held at `E_f0`: (3) then reads
+//!   `T'd0 E'_q' = E_f0 − E'_q`, which holds E'_q exactly (`tests/test_plant_multimachine.rs`).
+//!
 //! State vector: five states per machine, `[δ, ω, E'_q, P_m, X_e]`, machine after machine
 //! ([`state_index`]).
 
@@ -68,6 +87,7 @@ mod dynamics;
 mod electrical;
 mod error;
 mod init;
+mod init_power_flow;
 mod interconnection;
 mod limits;
 mod machine;
@@ -90,6 +110,7 @@ pub use dynamics::{MachineDrive, TurbineDrive, ValveMotion, machine_derivative};
 pub use electrical::{Electrical, machine_electrical};
 pub use error::{InitError, MachineError, NetworkError, PlantError, Quantity, SimError, SolverFailure};
 pub use init::{InitOptions, MachineOperatingPoint, OperatingPoint, Setpoint};
+pub use init_power_flow::TerminalState;
 pub use interconnection::{excitation_interconnection, steam_valve_interconnection};
 pub use limits::{FieldLimits, ValveLimits};
 pub use machine::MachineData;
@@ -98,7 +119,7 @@ pub use metrics::{MachineMetrics, MetricsOptions, RunMetrics, run_metrics};
 pub use model::Plant;
 pub use network::{
     BusId, BusKind, Fault, FaultId, FaultLocation, LineData, LineId, Network, NetworkBuilder, ReducedNetwork,
-    Topology,
+    Topology, Transformer,
 };
 pub use saturation::Saturation;
 pub use scenario::{Disturbance, EventAction, Scenario, TimedEvent};
@@ -107,4 +128,4 @@ pub use sim::{
     simulate_from,
 };
 pub use state::{MachineState, STATES_PER_MACHINE, StateVar, state_index};
-pub use trace::{LimitFlags, MachineSample, MachineTrace, Trace};
+pub use trace::{CoiTrace, LimitFlags, MachineSample, MachineTrace, Trace};

@@ -103,6 +103,28 @@ impl Plant {
         &self.attachments
     }
 
+    /// True when the network has no infinite bus: the machines then move in the synchronous
+    /// frame together, and angles are judged relative to the centre of inertia.
+    pub fn uses_centre_of_inertia(&self) -> bool {
+        self.network.infinite_buses().is_empty()
+    }
+
+    /// The centre of inertia of the state `x`: `(δ_COI, ω_COI)` with
+    /// `δ_COI = Σ H_i δ_i / Σ H_i` (rad) and `ω_COI = Σ H_i ω_i / Σ H_i` (rad/s).
+    ///
+    /// # Panics
+    /// If `x` has fewer than [`Plant::n_states`] entries.
+    pub fn centre_of_inertia(&self, x: &[f64]) -> (f64, f64) {
+        let (mut h, mut d, mut w) = (0.0, 0.0, 0.0);
+        for (i, m) in self.machines.iter().enumerate() {
+            let s = MachineState::read(x, i);
+            h += m.h;
+            d += m.h * s.delta;
+            w += m.h * s.omega;
+        }
+        (d / h, w / h)
+    }
+
     /// Kron-reduced network for a topology; `faults` is the scenario's fault table.
     pub fn reduce(&self, topology: &Topology, faults: &[Fault]) -> Result<ReducedNetwork, NetworkError> {
         reduce(&self.network, &self.attachments, topology, faults)

@@ -75,11 +75,26 @@ pub struct MachineSample {
     pub limits: LimitFlags,
 }
 
+/// The centre of inertia of a run on a network without an infinite bus:
+/// `δ_COI = Σ H_i δ_i / Σ H_i`, `ω_COI = Σ H_i ω_i / Σ H_i`, one value per row of the trace.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CoiTrace {
+    /// `δ_COI` in degrees.
+    pub delta_deg: Vec<f64>,
+    /// `ω_COI` (rad/s).
+    pub omega: Vec<f64>,
+    /// `δ_COI` of the operating point (degrees): the reference of the angle metrics.
+    pub delta0_deg: f64,
+}
+
 /// Time series of a run.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Trace {
     pub t: Vec<f64>,
     pub machines: Vec<MachineTrace>,
+    /// Present exactly when the network has no infinite bus: the angles are then judged
+    /// relative to the centre of inertia, and the CSV carries `delta_coi_deg, omega_coi`.
+    pub coi: Option<CoiTrace>,
 }
 
 impl Trace {
@@ -87,6 +102,7 @@ impl Trace {
         Self {
             t: Vec::new(),
             machines: vec![MachineTrace::default(); n_machines],
+            coi: None,
         }
     }
 
@@ -122,8 +138,56 @@ impl Trace {
         }
     }
 
-    /// Writes a CSV with a header `t,delta_deg_1,omega_1,…` (machines numbered from 1).
-    pub fn write_csv<W: Write>(&self, mut w: W) -> io::Result<()> {
+    /// `δ_i − δ_COI` (degrees) of machine `i` at every row; `None` with an infinite bus.
+    pub fn delta_rel_coi_deg(&self, i: usize) -> Option<Vec<f64>> {
+        let coi = self.coi.as_ref()?;
+        let m = self.machines.get(i)?;
+        Some(
+            m.delta_deg
+                .iter()
+                .zip(&coi.delta_deg)
+                .map(|(d, c)| d - c)
+                .collect(),
+        )
+    }
+
+    /// Writes a CSV with a header `t,delta_deg_1,omega_1,…` (machines numbered from 1), and
+    /// `delta_coi_deg,omega_coi` at the end of each row when the trace has a centre of inertia.
+    pub fn write_csv<W: Write>(&self, w: W) -> io::Result<()> {
+        let suffixes: Vec<String> = (1..=self.machines.len()).map(|i| i.to_string()).collect();
+        self.write_csv_columns(w, &suffixes)
+    }
+
+    /// As [`Trace::write_csv`], with each machine's columns suffixed by its name instead of
+    /// its number (`delta_deg_30_1` for a machine named `30_1`; imported machines are named
+    /// by generator bus and id). One name per machine; a name must be non-empty and free of
+    /// commas, quotes and line breaks (an `InvalidInput` error otherwise).
+    pub fn write_csv_with_names<W: Write, S: AsRef<str>>(&self, w: W, names: &[S]) -> io::Result<()> {
+        let invalid = |msg: String| io::Error::new(io::ErrorKind::InvalidInput, msg);
+        if names.len() != self.machines.len() {
+            return Err(invalid(format!(
+                "{} machine names for a trace of {} machines",
+                names.len(),
+                self.machines.len()
+            )));
+        }
+        let mut suffixes = Vec::with_capacity(names.len());
+        for name in names {
+            let name = name.as_ref();
+            if name.is_empty() || name.contains([',', '"', '\n', '\r']) {
+                return Err(invalid(format!(
+                    "machine name {name:?} cannot be a CSV column suffix"
+                )));
+            }
+            if suffixes.iter().any(|s: &String| s == name) {
+                return Err(invalid(format!("machine name {name:?} appears twice")));
+            }
+            suffixes.push(name.to_string());
+        }
+        self.write_csv_columns(w, &suffixes)
+    }
+
+    fn write_csv_columns<W: Write>(&self, mut w: W, suffixes: &[String]) -> io::Result<()> {
         const COLUMNS: [&str; 17] = [
             "delta_deg",
             "omega",
@@ -144,10 +208,13 @@ impl Trace {
             "limits",
         ];
         write!(w, "t")?;
-        for i in 1..=self.machines.len() {
+        for i in suffixes {
             for c in COLUMNS {
                 write!(w, ",{c}_{i}")?;
             }
+        }
+        if self.coi.is_some() {
+            write!(w, ",delta_coi_deg,omega_coi")?;
         }
         writeln!(w)?;
         for (k, t) in self.t.iter().enumerate() {
@@ -186,6 +253,9 @@ impl Trace {
                 .map(|&(on, ch)| if on { ch } else { '-' })
                 .collect();
                 write!(w, ",{code}")?;
+            }
+            if let Some(coi) = &self.coi {
+                write!(w, ",{},{}", coi.delta_deg[k], coi.omega[k])?;
             }
             writeln!(w)?;
         }

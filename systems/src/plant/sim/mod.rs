@@ -25,8 +25,7 @@ use super::init::OperatingPoint;
 use super::model::Plant;
 use super::network::{ReducedNetwork, Topology};
 use super::scenario::{EventAction, Scenario};
-use super::state::MachineState;
-use super::trace::Trace;
+use super::trace::{CoiTrace, Trace};
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -119,17 +118,31 @@ pub fn simulate_from(
         let net = network(plant, scenario, &mut cache, &topology, t)?;
         sample(plant, net, controls, &all_samples, t, &x, &mut held)?;
     }
+    // Without an infinite bus the angles are judged relative to the centre of inertia.
+    let coi_weights: Option<Vec<f64>> = plant
+        .uses_centre_of_inertia()
+        .then(|| plant.machines().iter().map(|m| m.h).collect());
+    let mut delta0: Vec<f64> = op.machines.iter().map(|m| m.delta0).collect();
     let mut trace = options.record_trace.then(|| Trace::new(n));
-    let delta0: Vec<f64> = op.machines.iter().map(|m| m.delta0).collect();
+    if let Some(h) = &coi_weights {
+        let coi0 = h.iter().zip(&delta0).map(|(h, d)| h * d).sum::<f64>() / h.iter().sum::<f64>();
+        delta0.iter_mut().for_each(|d| *d -= coi0);
+        if let Some(tr) = trace.as_mut() {
+            tr.coi = Some(CoiTrace {
+                delta0_deg: coi0.to_degrees(),
+                ..CoiTrace::default()
+            });
+        }
+    }
     let mut sync = SyncMonitor {
         threshold: options.sync_loss_threshold_deg.to_radians(),
-        prev_dev: (0..n)
-            .map(|i| (MachineState::read(&x, i).delta - delta0[i]).abs())
-            .collect(),
+        prev_dev: Vec::new(),
         delta0,
+        coi_weights,
         prev_t: t,
         lost: None,
     };
+    sync.prev_dev = sync.initial_deviations(&x);
     let mut stats = SimStats::default();
 
     for b in &bounds {

@@ -64,6 +64,7 @@ pub fn closed_loop_derivative(
     let mut sync = SyncMonitor {
         threshold: f64::INFINITY,
         delta0: Vec::new(),
+        coi_weights: None,
         prev_t: t,
         prev_dev: Vec::new(),
         lost: None,

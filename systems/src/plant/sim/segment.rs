@@ -22,7 +22,9 @@ pub(crate) struct Held {
     pub p_c_command: f64,
 }
 
-/// Loss of synchronism: `|δ_i − δ_i0|` crossed the threshold.
+/// Loss of synchronism: `|δ_i − δ_i0|` crossed the threshold (with an infinite bus), or
+/// `|(δ_i − δ_COI) − (δ_i0 − δ_COI0)|` (without one: the angles relative to the centre of
+/// inertia, since all machines may drift together).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct LossOfSynchronism {
     /// Crossing time (s), interpolated linearly between the two solver steps around it.
@@ -37,7 +39,10 @@ pub struct LossOfSynchronism {
 #[derive(Debug, Clone)]
 pub(crate) struct SyncMonitor {
     pub threshold: f64,
+    /// `δ_i0`, or `δ_i0 − δ_COI0` when `coi_weights` is set.
     pub delta0: Vec<f64>,
+    /// `H_i` when the angles are judged relative to the centre of inertia.
+    pub coi_weights: Option<Vec<f64>>,
     pub prev_t: f64,
     pub prev_dev: Vec<f64>,
     pub lost: Option<LossOfSynchronism>,
@@ -47,8 +52,13 @@ impl SyncMonitor {
     /// Checks the state `x` at time `t`; returns true on loss of synchronism.
     pub fn check(&mut self, t: f64, x: &[f64]) -> bool {
         let mut first: Option<LossOfSynchronism> = None;
+        let coi = self
+            .coi_weights
+            .as_deref()
+            .map(|h| coi_angle(h, x))
+            .unwrap_or(0.0);
         for (i, d0) in self.delta0.iter().enumerate() {
-            let dev = (MachineState::read(x, i).delta - d0).abs();
+            let dev = self.deviation(x, i, *d0, coi);
             if dev > self.threshold {
                 let prev = self.prev_dev[i];
                 let frac = if dev > prev {
@@ -73,6 +83,40 @@ impl SyncMonitor {
         }
         first.is_some()
     }
+}
+
+impl SyncMonitor {
+    /// `|δ_i − δ_i0|`, or the same relative to the centre of inertia `coi`.
+    fn deviation(&self, x: &[f64], i: usize, d0: f64, coi: f64) -> f64 {
+        let delta = MachineState::read(x, i).delta;
+        if self.coi_weights.is_some() {
+            (delta - coi - d0).abs()
+        } else {
+            (delta - d0).abs()
+        }
+    }
+
+    /// The deviations at the initial state (the first `prev_dev`).
+    pub fn initial_deviations(&self, x: &[f64]) -> Vec<f64> {
+        let coi = self
+            .coi_weights
+            .as_deref()
+            .map(|h| coi_angle(h, x))
+            .unwrap_or(0.0);
+        (0..self.delta0.len())
+            .map(|i| self.deviation(x, i, self.delta0[i], coi))
+            .collect()
+    }
+}
+
+/// `δ_COI = Σ H_i δ_i / Σ H_i`.
+pub(crate) fn coi_angle(h: &[f64], x: &[f64]) -> f64 {
+    let total: f64 = h.iter().sum();
+    h.iter()
+        .enumerate()
+        .map(|(i, h)| h * MachineState::read(x, i).delta)
+        .sum::<f64>()
+        / total
 }
 
 /// A non-finite value met during an evaluation.
@@ -243,6 +287,11 @@ impl Segment<'_> {
             && let Some(trace) = self.trace.as_deref_mut()
         {
             trace.push(t, &ev.samples);
+            if let Some(coi) = trace.coi.as_mut() {
+                let (delta, omega) = self.plant.centre_of_inertia(x);
+                coi.delta_deg.push(delta.to_degrees());
+                coi.omega.push(omega);
+            }
         }
     }
 }
