@@ -5,6 +5,11 @@
 //! side (closed loop beside open loop), the stable region or the critical clearing time over
 //! two parameters.
 //!
+//! A run with more than [`MAX_DRAWN`] machines (an imported network) draws only the
+//! [`MAX_DRAWN`] machines of largest angle excursion, over a shaded min–max envelope of all
+//! its machines, and says so in the legend. On a network without an infinite bus (the trace
+//! carries a centre of inertia) the angle panel shows `δ_i − δ_COI`.
+//!
 //! Text is rendered with the embedded DejaVu Sans (`assets/fonts/`, see its license note)
 //! through plotters' `ab_glyph` backend, so no system font library is needed.
 
@@ -15,6 +20,8 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
+use std::borrow::Cow;
+
 use systems::plant::{MachineTrace, Trace};
 
 static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
@@ -65,18 +72,25 @@ struct Panel {
     title: fn(ControlSignal) -> &'static str,
     y_label: &'static str,
     column: fn(&MachineTrace, ControlSignal) -> &[f64],
+    /// The angle panel: relative to the centre of inertia when the trace has one.
+    angle: bool,
 }
+
+/// Most machines drawn per run; beyond it the envelope stands for the others.
+pub const MAX_DRAWN: usize = 8;
 
 const PANELS: [Panel; 4] = [
     Panel {
         title: |_| "power angle",
         y_label: "angle (degrees)",
         column: |m, _| &m.delta_deg,
+        angle: true,
     },
     Panel {
         title: |_| "relative speed",
         y_label: "relative speed (rad/s)",
         column: |m, _| &m.omega,
+        angle: false,
     },
     Panel {
         title: |c| match c {
@@ -90,11 +104,13 @@ const PANELS: [Panel; 4] = [
             ControlSignal::ValveCommand => &m.p_c,
             ControlSignal::ValvePosition => &m.x_e,
         },
+        angle: false,
     },
     Panel {
         title: |_| "terminal voltage",
         y_label: "V_t (p.u.)",
         column: |m, _| &m.v_t,
+        angle: false,
     },
 ];
 
@@ -141,14 +157,91 @@ fn colour(pair: usize, machine: usize) -> RGBColor {
     PAIRS[pair % PAIRS.len()][machine % 2]
 }
 
+/// The values machine `i` of `trace` shows on `panel`: the panel's column, except on the
+/// angle panel of a trace with a centre of inertia, which shows `δ_i − δ_COI`.
+fn column<'t>(trace: &'t Trace, i: usize, panel: &Panel, control: ControlSignal) -> Cow<'t, [f64]> {
+    match trace.delta_rel_coi_deg(i) {
+        Some(rel) if panel.angle => Cow::Owned(rel),
+        _ => Cow::Borrowed((panel.column)(&trace.machines[i], control)),
+    }
+}
+
+/// Colour of the `k`-th drawn machine of a run with more than [`MAX_DRAWN`] machines.
+fn many_colour(k: usize) -> RGBColor {
+    const PALETTE: [RGBColor; MAX_DRAWN] = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(255, 127, 14),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(23, 190, 207),
+    ];
+    PALETTE[k % MAX_DRAWN]
+}
+
+/// The [`MAX_DRAWN`] machines of `run` with the largest angle excursion `max |a(t) − a(0)|`
+/// up to the horizon (`a` = δ, or δ − δ_COI), in machine order.
+fn largest_excursions(run: &FigureRun<'_>, horizon: f64) -> Vec<usize> {
+    let angle = &PANELS[0];
+    let mut excursion: Vec<(usize, f64)> = (0..run.trace.machines.len())
+        .map(|i| {
+            let a = column(run.trace, i, angle, ControlSignal::FieldVoltage);
+            let first = a.first().copied().unwrap_or(0.0);
+            let max = run
+                .trace
+                .t
+                .iter()
+                .zip(a.iter())
+                .filter(|(t, v)| **t <= horizon && v.is_finite())
+                .map(|(_, v)| (v - first).abs())
+                .fold(0.0, f64::max);
+            (i, max)
+        })
+        .collect();
+    excursion.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    let mut chosen: Vec<usize> = excursion.iter().take(MAX_DRAWN).map(|&(i, _)| i).collect();
+    chosen.sort_unstable();
+    chosen
+}
+
+/// The min–max envelope over every machine of `run` on `panel`: the polygon's outline, upper
+/// edge left to right then lower edge back.
+fn envelope(run: &FigureRun<'_>, panel: &Panel, figure: &Figure<'_>) -> Vec<(f64, f64)> {
+    let cols: Vec<Cow<'_, [f64]>> = (0..run.trace.machines.len())
+        .map(|i| column(run.trace, i, panel, figure.control))
+        .collect();
+    let mut upper = Vec::new();
+    let mut lower = Vec::new();
+    for (k, &t) in run.trace.t.iter().enumerate() {
+        if t > figure.horizon {
+            continue;
+        }
+        let values = cols
+            .iter()
+            .filter_map(|c| c.get(k).copied())
+            .filter(|v| v.is_finite());
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+        if lo <= hi {
+            upper.push((t, hi));
+            lower.push((t, lo));
+        }
+    }
+    upper.extend(lower.into_iter().rev());
+    upper
+}
+
 /// `[lo, hi]` of a panel over every run and machine up to the horizon, padded by 5 %.
 fn y_range(figure: &Figure<'_>, panel: &Panel) -> (f64, f64) {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     for run in &figure.runs {
-        for m in &run.trace.machines {
-            let col = (panel.column)(m, figure.control);
-            for (&t, &v) in run.trace.t.iter().zip(col) {
+        for i in 0..run.trace.machines.len() {
+            let col = column(run.trace, i, panel, figure.control);
+            for (&t, &v) in run.trace.t.iter().zip(col.iter()) {
                 if t <= figure.horizon && v.is_finite() {
                     lo = lo.min(v);
                     hi = hi.max(v);
@@ -170,8 +263,14 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &Figure<'_>) 
     let areas = root.split_evenly((2, 2));
     for (k, (area, panel)) in areas.iter().zip(&PANELS).enumerate() {
         let (lo, hi) = y_range(figure, panel);
+        let relative = panel.angle && figure.runs.iter().any(|r| r.trace.coi.is_some());
+        let caption = if relative {
+            "power angle relative to the centre of inertia"
+        } else {
+            (panel.title)(figure.control)
+        };
         let mut chart = ChartBuilder::on(area)
-            .caption((panel.title)(figure.control), (FAMILY, 20))
+            .caption(caption, (FAMILY, 20))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(64)
@@ -188,17 +287,45 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &Figure<'_>) 
             .map_err(err)?;
         for (r, run) in figure.runs.iter().enumerate() {
             let pair = figure.runs[..r].iter().filter(|o| o.dashed == run.dashed).count();
-            for (i, m) in run.trace.machines.iter().enumerate() {
-                let col = (panel.column)(m, figure.control);
+            let n = run.trace.machines.len();
+            let drawn: Vec<usize> = if n > MAX_DRAWN {
+                let fill = colour(pair, usize::from(run.dashed)).mix(0.18).filled();
+                let series = chart
+                    .draw_series(std::iter::once(Polygon::new(envelope(run, panel, figure), fill)))
+                    .map_err(err)?;
+                if k == 0 {
+                    let reference = if run.trace.coi.is_some() {
+                        " (rel. COI)"
+                    } else {
+                        ""
+                    };
+                    series
+                        .label(format!(
+                            "{} — all {n} machines (min–max); lines: the {MAX_DRAWN} of largest angle excursion{reference}",
+                            run.label
+                        ))
+                        .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], fill));
+                }
+                largest_excursions(run, figure.horizon)
+            } else {
+                (0..n).collect()
+            };
+            for (slot, &i) in drawn.iter().enumerate() {
+                let col = column(run.trace, i, panel, figure.control);
                 let points: Vec<(f64, f64)> = run
                     .trace
                     .t
                     .iter()
-                    .zip(col)
+                    .zip(col.iter())
                     .filter(|(t, v)| **t <= figure.horizon && v.is_finite())
                     .map(|(&t, &v)| (t, v))
                     .collect();
-                let style = ShapeStyle::from(colour(pair, i)).stroke_width(2);
+                let line_colour = if n > MAX_DRAWN {
+                    many_colour(slot)
+                } else {
+                    colour(pair, i)
+                };
+                let style = ShapeStyle::from(line_colour).stroke_width(2);
                 let label = format!("gen {} — {}", i + 1, run.label);
                 if run.dashed {
                     let series = chart
