@@ -52,6 +52,12 @@ fn draw(name: &str, trace: &Trace) -> String {
     std::fs::read_to_string(svg).unwrap()
 }
 
+/// The SVG holds each legend text on a line of its own.
+fn has_label(svg: &str, machine: usize) -> bool {
+    let label = format!("gen {machine} — open loop");
+    svg.lines().any(|l| l.trim() == label)
+}
+
 #[test]
 fn many_machines_draw_the_largest_excursions_over_an_envelope() {
     let tr = trace(12, true);
@@ -64,7 +70,7 @@ fn many_machines_draw_the_largest_excursions_over_an_envelope() {
     assert!(svg.contains("relative to the centre of inertia"));
     // The eight largest swings are machines 5..=12; machines 1..=4 are only in the envelope.
     for i in 5..=12 {
-        assert!(svg.contains(&format!(">gen {i} — open loop<")), "gen {i} drawn");
+        assert!(has_label(&svg, i), "gen {i} drawn");
     }
     for i in 1..=4 {
         assert!(
@@ -77,7 +83,7 @@ fn many_machines_draw_the_largest_excursions_over_an_envelope() {
 #[test]
 fn two_machines_draw_every_machine_without_envelope() {
     let svg = draw("two_machines", &trace(2, false));
-    assert!(svg.contains("gen 1 — open loop") && svg.contains("gen 2 — open loop"));
+    assert!(has_label(&svg, 1) && has_label(&svg, 2));
     assert!(!svg.contains("min–max"));
     assert!(!svg.contains("centre of inertia"));
 }
