@@ -255,6 +255,57 @@ fn the_bracket_is_checked_and_non_monotonicity_reported() {
     ));
 }
 
+/// A tolerance below the floor is rejected with the floor named; and the bisection ends when
+/// the bracket's ends are adjacent floats, even where the float spacing exceeds the tolerance
+/// (durations of 1e12 s): it used to loop for ever there.
+#[test]
+fn the_bisection_always_ends() {
+    let seq = ClearingSequence::from_study(
+        &paper_case(1).unwrap(),
+        &prepare(&paper_case(1).unwrap(), LineReading::Single)
+            .unwrap()
+            .study,
+        Reclosing::default(),
+    )
+    .unwrap();
+    let tiny = CctOptions {
+        tolerance: 2e-17,
+        ..CctOptions::default()
+    };
+    match critical_clearing_time(&seq, &tiny, |_| Ok::<_, ()>(None)).unwrap_err() {
+        systems::analysis::CctError::Options { option, problem } => {
+            assert_eq!(option, "tol");
+            assert!(problem.contains("below 1e-6 s"), "{problem}");
+        }
+        e => panic!("{e:?}"),
+    }
+    let huge = CctOptions {
+        tolerance: systems::analysis::cct::MIN_TOLERANCE,
+        upper: 1e12,
+        ..CctOptions::default()
+    };
+    let boundary = 5e11 + 0.3;
+    let mut runs = 0;
+    let c = critical_clearing_time(&seq, &huge, |sc| {
+        runs += 1;
+        let duration = sc.horizon - seq.post_clearing - seq.t_on;
+        Ok::<_, ()>(
+            (duration > boundary).then_some(systems::plant::LossOfSynchronism {
+                t: 1.0,
+                machine: 0,
+                threshold_deg: 180.0,
+            }),
+        )
+    })
+    .unwrap();
+    assert!(runs < 200, "{runs} runs");
+    let (lo, hi) = (c.cct.unwrap(), c.unstable_from.unwrap());
+    assert!(
+        lo <= boundary + 1e-3 && hi >= boundary - 1e-3 && hi - lo < 1e-3,
+        "[{lo}, {hi}]"
+    );
+}
+
 /// `∂u/∂x_k` of subsystem `i`'s generated law at the origin, by a step deep inside its linear
 /// region (the steam-valve law saturates beyond nanoradians).
 fn law_slope(design: &DesignedLoop, i: usize, k: usize) -> f64 {

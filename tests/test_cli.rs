@@ -192,7 +192,7 @@ fn errors_name_the_file_and_the_key() {
     let text =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("data/cases/case1.toml")).unwrap();
     std::fs::write(&bad, text.replace("x = 0.53", "x = -0.53")).unwrap();
-    let cases: [(Vec<&str>, String); 4] = [
+    let cases: [(Vec<&str>, String); 5] = [
         (
             vec!["simulate", s(&bad), "--out", s(&dir)],
             format!("{}: `lines[1].x`: reactance must be positive", bad.display()),
@@ -208,6 +208,15 @@ fn errors_name_the_file_and_the_key() {
         (
             vec!["sweep", "no/such/sweep.toml"],
             "no/such/sweep.toml: cannot read".into(),
+        ),
+        (
+            vec![
+                "sweep",
+                "data/sweeps/smib_duration_pm.toml",
+                "--threads",
+                "100000",
+            ],
+            "--threads 100000: at most".into(),
         ),
     ];
     for (args, expected) in cases {

@@ -2,7 +2,7 @@
 //! module names a module above it —
 //!
 //! ```text
-//! plant ← models ← design_file ← {controllers, certificate} ← cases ← analysis
+//! plant ← {models, imported} ← design_file ← {controllers, certificate} ← cases ← analysis
 //! ```
 //!
 //! — nor, inside `systems::cases`, do the plain types (`case`, `settings`, `error`) name the
@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 /// they are itself.
 const SYSTEMS_LAYERS: [&[&str]; 6] = [
     &["plant"],
-    &["models"],
+    &["models", "imported"],
     &["design_file"],
     &["controllers", "certificate"],
     &["cases"],

@@ -271,3 +271,26 @@ fn an_unreadable_scenario_names_its_path() {
         .is_ok()
     );
 }
+
+/// Event times outside the horizon, and names that are not plain file stems, are rejected at
+/// load (they used to give a silently wrong CCT, a "held" run with no fault, or files written
+/// outside `--out`).
+#[test]
+fn events_after_the_horizon_and_path_names_are_named() {
+    error(
+        &case_text(1).replace("horizon = 6.0", "horizon = 0.2"),
+        "`fault.t_open`",
+        "is not before the horizon (0.2 s)",
+    );
+    let late = case_text(1).replace(
+        "t_on = 0.1\nt_open = 0.25\nt_reclose = 1.0",
+        "t_on = 10.0\nt_open = 10.15\nt_reclose = 10.9",
+    );
+    assert_ne!(late, case_text(1));
+    error(&late, "`fault.t_on`", "is not before the horizon");
+    error(
+        &case_text(1).replace("name = \"case1\"", "name = \"../escaped\""),
+        "`name`",
+        "plain file stem",
+    );
+}

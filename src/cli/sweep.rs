@@ -14,6 +14,9 @@ use systems::analysis::{CctStatus, CellOutcome, Metric, Sweep, SweepResult};
 
 use super::{CliError, output_dir, write_file};
 
+/// The most worker threads per core `--threads` accepts.
+const MAX_THREADS_PER_CORE: usize = 8;
+
 #[derive(Debug, Args)]
 pub struct SweepArgs {
     /// The sweep file (TOML), e.g. data/sweeps/case3_lambda_pm.toml.
@@ -40,8 +43,17 @@ struct Report<'a> {
 }
 
 pub fn run(args: &SweepArgs, out: &mut impl Write) -> Result<(), CliError> {
-    if args.threads == Some(0) {
-        return Err(CliError::Usage("--threads: must be at least 1".into()));
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    match args.threads {
+        Some(0) => return Err(CliError::Usage("--threads: must be at least 1".into())),
+        // More threads than a few per core only costs memory and start-up time.
+        Some(n) if n > MAX_THREADS_PER_CORE * cores => {
+            return Err(CliError::Usage(format!(
+                "--threads {n}: at most {} on this machine ({cores} core(s), {MAX_THREADS_PER_CORE} per core)",
+                MAX_THREADS_PER_CORE * cores
+            )));
+        }
+        _ => {}
     }
     let sweep = Sweep::load(&args.file)?;
     output_dir(&args.out)?;

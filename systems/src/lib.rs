@@ -5,5 +5,6 @@ pub mod cases;
 pub mod certificate;
 pub mod controllers;
 pub mod design_file;
+pub mod imported;
 pub mod models;
 pub mod plant;

@@ -194,7 +194,16 @@ impl CctOptions {
     /// The first bad option and what is wrong with it.
     pub fn problem(&self) -> Option<(&'static str, String)> {
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
-            return Some(("tol", format!("must be positive, got {}", self.tolerance)));
+            return Some(("tol", format!("must be positive, got {:e}", self.tolerance)));
+        }
+        if self.tolerance < MIN_TOLERANCE {
+            return Some((
+                "tol",
+                format!(
+                    "{:e} s is below {MIN_TOLERANCE:e} s: no solver resolves a clearing time that finely",
+                    self.tolerance
+                ),
+            ));
         }
         if !(self.upper.is_finite() && self.upper > 0.0) {
             return Some(("upper", format!("must be positive, got {}", self.upper)));
@@ -205,6 +214,10 @@ impl CctOptions {
         None
     }
 }
+
+/// The smallest CCT tolerance accepted (s): 1 µs, a thousandth of a cycle and far below what
+/// the solver tolerances resolve.
+pub const MIN_TOLERANCE: f64 = 1e-6;
 
 /// One simulated duration.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -317,7 +330,12 @@ pub fn critical_clearing_time<E: Send>(
         Some(j) => {
             let (mut lo, mut hi) = (cct.scan[j - 1].duration, cct.scan[j].duration);
             while hi - lo > options.tolerance {
-                let p = probe(0.5 * (lo + hi))?;
+                let mid = 0.5 * (lo + hi);
+                // Adjacent floats: no duration lies between, the bracket is as narrow as it gets.
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                let p = probe(mid)?;
                 if p.stable {
                     lo = p.duration;
                 } else {

@@ -9,7 +9,7 @@ use super::settings::ControllerSettings;
 pub use crate::design_file::ControlLoop;
 use crate::plant::{
     Disturbance, EventAction, Fault, InitError, LineData, LineId, MachineData, MetricsOptions, Network,
-    OperatingPoint, Plant, Scenario, Setpoint, SimOptions,
+    OperatingPoint, Plant, Scenario, Setpoint, SimOptions, TerminalState,
 };
 
 /// The two readings of "one of the transmission lines between gen 1 and gen 2"
@@ -66,6 +66,19 @@ pub struct FaultSequence {
     pub clear_by: Clearing,
 }
 
+/// Where an imported scenario's network came from (`[network]`), for reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImportedNetwork {
+    pub file: PathBuf,
+    pub dynamics: PathBuf,
+    pub buses: usize,
+    /// Newton iterations of its power flow and the largest mismatch left (p.u.).
+    pub iterations: usize,
+    pub max_mismatch: f64,
+    /// The `.dyr` records not used, in one line.
+    pub warning: Option<String>,
+}
+
 /// A validated case file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Case {
@@ -92,6 +105,11 @@ pub struct Case {
     pub options: SimOptions,
     /// `[solver]`: the settling band and window of the verdicts.
     pub metrics: MetricsOptions,
+    /// The machines' terminal states of the power flow the steady state comes from
+    /// (`[network]`); `None`: the steady state is solved from the set-points.
+    pub power_flow: Option<Vec<TerminalState>>,
+    /// The network files of a `[network]` scenario.
+    pub imported: Option<ImportedNetwork>,
 }
 
 /// A plant and scenario ready to initialize and simulate.
@@ -182,7 +200,10 @@ impl Case {
     /// admissible (a field voltage outside `limits.e_f`; in the steam-valve loop, a steady valve
     /// opening outside the valve's limits).
     pub fn initialize(&self, study: &Study) -> Result<OperatingPoint, CaseError> {
-        let op = study.plant.initialize(&study.setpoints);
+        let op = match &self.power_flow {
+            Some(terminals) => study.plant.initialize_from_power_flow(terminals),
+            None => study.plant.initialize(&study.setpoints),
+        };
         // The steam-valve loop drives the valve: its steady opening must lie within the stroke.
         if let Ok(op) = &op
             && self.control_loop == ControlLoop::SteamValve

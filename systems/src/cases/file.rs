@@ -9,7 +9,8 @@ pub(crate) struct CaseFile {
     #[serde(default)]
     pub title: String,
     pub control_loop: String,
-    pub omega0: f64,
+    /// Required with a network written out; with `[network]`, from its frequency.
+    pub omega0: Option<f64>,
     pub horizon: f64,
     #[serde(default = "yes")]
     pub saturation: bool,
@@ -25,6 +26,34 @@ pub(crate) struct CaseFile {
     pub fault: Option<FaultFile>,
     pub controller: Option<ControllerFile>,
     pub solver: Option<SolverFile>,
+    /// A standard network file instead of `[[buses]]`, `[[lines]]` and `[[machines]]`.
+    pub network: Option<NetworkFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct NetworkFile {
+    /// MATPOWER `.m` or PSS/E `.raw`, relative to the scenario file.
+    pub file: String,
+    /// PSS/E `.dyr` with the machines' data, relative to the scenario file.
+    pub dynamics: String,
+    /// Nominal frequency (Hz); default 60.
+    pub frequency: Option<f64>,
+    /// Generators to treat as infinite buses.
+    #[serde(default)]
+    pub infinite: Vec<InfiniteGenerator>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct InfiniteGenerator {
+    pub bus: usize,
+    #[serde(default = "first_id")]
+    pub id: String,
+}
+
+fn first_id() -> String {
+    "1".into()
 }
 
 fn yes() -> bool {

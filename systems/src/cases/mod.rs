@@ -16,8 +16,9 @@ mod file;
 mod load;
 mod settings;
 
-pub use case::{Case, Clearing, ControlLoop, FaultPlace, FaultSequence, LineReading, Study};
+pub use case::{Case, Clearing, ControlLoop, FaultPlace, FaultSequence, ImportedNetwork, LineReading, Study};
 pub use error::CaseError;
+pub(crate) use load::not_a_file_stem;
 pub use load::read_text;
 pub(crate) use load::{resolve, select};
 pub use settings::{ControllerKind, ControllerSettings};

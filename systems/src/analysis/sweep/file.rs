@@ -8,7 +8,7 @@ use super::apply::{PARAMETER_NAMES, Parameter};
 use super::{Axis, Metric, Sweep};
 use crate::analysis::AnalysisError;
 use crate::analysis::cct::{CctOptions, Reclosing};
-use crate::cases::{Case, CaseError, ControllerKind, FaultPlace, resolve, select};
+use crate::cases::{Case, CaseError, ControllerKind, FaultPlace, not_a_file_stem, resolve, select};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -285,6 +285,9 @@ impl Sweep {
                 .file_stem()
                 .map_or_else(|| "sweep".into(), |s| s.to_string_lossy().into_owned())
         });
+        if let Some(problem) = not_a_file_stem(&name) {
+            return Err(check.invalid("name", problem).into());
+        }
         Ok(Sweep {
             title: f
                 .title

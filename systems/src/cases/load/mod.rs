@@ -4,6 +4,7 @@
 //! part: the network and machines, the fault, the run settings.
 
 mod fault;
+mod imported;
 mod network;
 mod settings;
 
@@ -11,10 +12,38 @@ use std::path::Path;
 
 pub(crate) use settings::{resolve, select};
 
-use super::case::{Case, ControlLoop, LineReading};
+use super::case::{Case, ControlLoop, FaultSequence, ImportedNetwork, LineReading};
 use super::error::CaseError;
 use super::file::{CaseFile, OneOrMany};
-use crate::plant::{Disturbance, Setpoint};
+use super::settings::ControllerKind;
+use crate::plant::{Disturbance, MachineData, Network, Setpoint, TerminalState};
+
+/// The plant-side parts of a case, from its own sections or from a network file.
+pub(super) struct Parts {
+    pub omega0: f64,
+    pub network: Network,
+    pub machines: Vec<MachineData>,
+    pub setpoints: Vec<Setpoint>,
+    pub printed: Vec<Option<f64>>,
+    pub power_flow: Option<Vec<TerminalState>>,
+    pub imported: Option<ImportedNetwork>,
+}
+
+/// Why `name` cannot name output files (`<name>_<reading>_<controller>.csv` in `--out`): it
+/// must be a plain file stem — letters, digits, `_`, `-`, `.`, not starting with `.` — so that
+/// no output lands outside the output directory.
+pub(crate) fn not_a_file_stem(name: &str) -> Option<String> {
+    let plain = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.');
+    if name.is_empty() {
+        Some("must not be empty".into())
+    } else if name.starts_with('.') || !name.chars().all(plain) {
+        Some(format!(
+            "\"{name}\" must be a plain file stem (letters, digits, '_', '-', '.'; not starting with '.'): it names the output files"
+        ))
+    } else {
+        None
+    }
+}
 
 /// The text of a case or sweep file; an unreadable file is a [`CaseError::Io`] naming it.
 pub fn read_text(path: &Path) -> Result<String, CaseError> {
@@ -63,23 +92,45 @@ impl Loader<'_> {
         }
     }
 
-    pub fn case(&self, f: CaseFile) -> Result<Case, CaseError> {
-        if f.name.trim().is_empty() {
-            return Err(self.invalid("name", "must not be empty"));
-        }
-        let control_loop = match f.control_loop.as_str() {
-            "excitation" => ControlLoop::Excitation,
-            "steam_valve" => ControlLoop::SteamValve,
-            other => {
-                return Err(self.invalid(
-                    "control_loop",
-                    format!("expected \"excitation\" or \"steam_valve\", got \"{other}\""),
-                ));
-            }
+    /// Every event of the scenario happens within its horizon: a fault that clears after the
+    /// horizon, or a disturbance or reclosing that never comes, would silently change the
+    /// study (a CCT of a fault never cleared, a "held" run with no fault).
+    fn within_horizon(
+        &self,
+        horizon: f64,
+        fault: Option<&FaultSequence>,
+        disturbance: &Disturbance,
+    ) -> Result<(), CaseError> {
+        let late = |key: &str, t: f64| {
+            self.invalid(
+                key,
+                format!("{t} s is not before the horizon ({horizon} s): the run would end before it"),
+            )
         };
-        let omega0 = self.positive("omega0".into(), f.omega0)?;
-        let horizon = self.positive("horizon".into(), f.horizon)?;
-        let network = self.network(&f)?;
+        if let Some(f) = fault {
+            for (key, t) in [("fault.t_on", f.t_on), ("fault.t_open", f.t_open)] {
+                if t >= horizon {
+                    return Err(late(key, t));
+                }
+            }
+            if let Some(t) = f.t_reclose.filter(|&t| t >= horizon) {
+                return Err(late("fault.t_reclose", t));
+            }
+        }
+        if !disturbance.d.is_empty() && disturbance.t_on >= horizon && disturbance.d.iter().any(|&d| d != 0.0)
+        {
+            return Err(late("disturbance.t_on", disturbance.t_on));
+        }
+        Ok(())
+    }
+
+    /// The network, machines and set-points written out in the file.
+    fn written_out(&self, f: &CaseFile) -> Result<Parts, CaseError> {
+        let omega0 = f
+            .omega0
+            .ok_or_else(|| self.invalid("omega0", "missing (ω0 in rad/s; or give a [network] file)"))?;
+        let omega0 = self.positive("omega0".into(), omega0)?;
+        let network = self.network(f)?;
         if f.machines.is_empty() {
             return Err(self.invalid("machines", "no [[machines]] given (need at least one)"));
         }
@@ -102,6 +153,45 @@ impl Loader<'_> {
             });
             printed.push(m.delta0_printed_deg);
         }
+        Ok(Parts {
+            omega0,
+            network,
+            machines,
+            setpoints,
+            printed,
+            power_flow: None,
+            imported: None,
+        })
+    }
+
+    pub fn case(&self, f: CaseFile) -> Result<Case, CaseError> {
+        if let Some(problem) = not_a_file_stem(&f.name) {
+            return Err(self.invalid("name", problem));
+        }
+        let control_loop = match f.control_loop.as_str() {
+            "excitation" => ControlLoop::Excitation,
+            "steam_valve" => ControlLoop::SteamValve,
+            other => {
+                return Err(self.invalid(
+                    "control_loop",
+                    format!("expected \"excitation\" or \"steam_valve\", got \"{other}\""),
+                ));
+            }
+        };
+        let horizon = self.positive("horizon".into(), f.horizon)?;
+        let parts = match &f.network {
+            Some(n) => self.imported(n, &f)?,
+            None => self.written_out(&f)?,
+        };
+        let Parts {
+            omega0,
+            network,
+            machines,
+            setpoints,
+            printed,
+            power_flow,
+            imported,
+        } = parts;
         let disturbance = match &f.disturbance {
             None => Disturbance::none(),
             Some(d) => {
@@ -137,9 +227,16 @@ impl Loader<'_> {
             None => (None, vec![LineReading::Single]),
             Some(fault) => self.fault(fault, &network)?,
         };
-        let controller = self.controller(f.controller.as_ref(), control_loop, machines.len())?;
+        self.within_horizon(horizon, fault.as_ref(), &disturbance)?;
+        let mut controller = self.controller(f.controller.as_ref(), control_loop, machines.len())?;
+        if imported.is_some() && f.controller.as_ref().is_none_or(|c| c.run.is_none()) {
+            // No design file describes an imported network's machines by default: open loop.
+            controller.run = vec![ControllerKind::OpenLoop];
+        }
         let (options, metrics) = self.solver(f.solver.as_ref())?;
         Ok(Case {
+            power_flow,
+            imported,
             name: f.name,
             title: f.title,
             source: self.file.to_path_buf(),

@@ -1,0 +1,62 @@
+//! `[network]`: a scenario on a standard network file (`crate::imported`).
+
+use super::settings::resolve;
+use super::{Loader, Parts};
+use crate::cases::case::ImportedNetwork;
+use crate::cases::error::CaseError;
+use crate::cases::file::{CaseFile, NetworkFile};
+use crate::imported::{ImportOptions, Imported};
+use crate::plant::Setpoint;
+
+impl Loader<'_> {
+    /// The network, machines and power-flow steady state of the files `[network]` names.
+    pub(super) fn imported(&self, n: &NetworkFile, f: &CaseFile) -> Result<Parts, CaseError> {
+        for (key, given) in [
+            ("buses", !f.buses.is_empty()),
+            ("lines", !f.lines.is_empty()),
+            ("machines", !f.machines.is_empty()),
+            ("omega0", f.omega0.is_some()),
+        ] {
+            if given {
+                return Err(self.invalid(
+                    key,
+                    "comes from the [network] files: remove it, or remove [network]",
+                ));
+            }
+        }
+        let frequency_hz = self.positive("network.frequency".into(), n.frequency.unwrap_or(60.0))?;
+        let options = ImportOptions {
+            frequency_hz,
+            infinite: n.infinite.iter().map(|g| (g.bus, g.id.clone())).collect(),
+            ..ImportOptions::default()
+        };
+        let (file, dynamics) = (resolve(self.file, &n.file), resolve(self.file, &n.dynamics));
+        let imported =
+            Imported::load(&file, &dynamics, &options).map_err(|e| self.invalid("network", e.to_string()))?;
+        let plant = &imported.plant;
+        let setpoints = imported
+            .terminals
+            .iter()
+            .map(|t| Setpoint {
+                p_m: t.p_g,
+                v_t: t.vm,
+            })
+            .collect();
+        Ok(Parts {
+            omega0: plant.omega0(),
+            network: plant.network().clone(),
+            machines: plant.machines().to_vec(),
+            setpoints,
+            printed: vec![None; plant.n_machines()],
+            power_flow: Some(imported.terminals.clone()),
+            imported: Some(ImportedNetwork {
+                file,
+                dynamics,
+                buses: imported.data.buses.len(),
+                iterations: imported.flow.iterations,
+                max_mismatch: imported.flow.max_mismatch,
+                warning: imported.warning.clone(),
+            }),
+        })
+    }
+}

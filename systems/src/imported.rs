@@ -1,0 +1,311 @@
+//! A standard network file as a plant: a MATPOWER `.m` or PSS/E `.raw` network with the machine
+//! data of a PSS/E `.dyr` file, read and solved by the `grid` crate, turned into a [`Plant`]
+//! and its prefault steady state (`docs/networks.md`).
+//!
+//! - **Buses** keep their numbers as names (`"16"`); a bus whose generator the caller marks
+//!   *infinite* becomes an infinite bus at its power-flow voltage.
+//! - **Loads** become constant admittances at the solved voltages, `Y = (P − jQ)/|V|²`, added
+//!   to the bus shunts with the fixed shunts and the branches' end shunts (the ANDES / PSS/E
+//!   convention for the electromechanical model).
+//! - **Branches**: lines as π models, two-winding transformers with their tap and phase shift;
+//!   named `"from-to"`, parallel circuits `"from-to#2"`, `"from-to#3"`, ….
+//! - **Machines** (named `"bus_id"`, e.g. `"30_1"`) sit behind x'_d on their terminal bus
+//!   (the step-up transformer is a branch of the network, `x_T = 0`): GENROU/GENSAL as the
+//!   flux-decay model, GENCLS as a classical machine (`x_d = x'_d`, field held, so `E'_q` is
+//!   constant; [`CLASSICAL_T_D0`]). The field has no limit (the
+//!   `.dyr` exciters are not modelled); the turbine's constants are the governor's where the
+//!   `.dyr` file has TGOV1 or IEEEG1, else nominal ones ([`NOMINAL_TURBINE`]) for a turbine
+//!   that is held in every open-loop run.
+//! - **The steady state** is the power flow's: each machine's `E'∠δ` from its terminal voltage
+//!   and injection ([`Plant::initialize_from_power_flow`]).
+
+use std::path::{Path, PathBuf};
+
+use grid::machines::{Machine, MachineModel, Machines};
+use grid::powerflow::{self, PowerFlow};
+use thiserror::Error;
+
+use crate::plant::{
+    BusId, FieldLimits, InitError, LineData, MachineData, Network, NetworkBuilder, NetworkError,
+    OperatingPoint, Plant, PlantError, TerminalState, Transformer, ValveLimits,
+};
+
+/// `(T_m, T_e, R, K_m)` of a machine whose `.dyr` data have no governor: its turbine is held
+/// (constant `P_m`) in open loop and by the excitation loop; these only make the data valid.
+pub const NOMINAL_TURBINE: (f64, f64, f64, f64) = (0.3, 0.1, 0.05, 1.0);
+
+/// `T'd0` given to a classical (GENCLS) machine: any positive value, its `E'_q` is held.
+pub const CLASSICAL_T_D0: f64 = 1.0;
+
+/// How to read and solve a network file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImportOptions {
+    /// Nominal frequency (Hz): ω0 = 2π f.
+    pub frequency_hz: f64,
+    /// Generators `(bus, id)` to treat as infinite buses.
+    pub infinite: Vec<(usize, String)>,
+    pub power_flow: powerflow::Options,
+}
+
+impl Default for ImportOptions {
+    fn default() -> Self {
+        Self {
+            frequency_hz: 60.0,
+            infinite: Vec::new(),
+            power_flow: powerflow::Options::default(),
+        }
+    }
+}
+
+/// A network file made a plant.
+#[derive(Debug, Clone)]
+pub struct Imported {
+    pub network_file: PathBuf,
+    pub dynamics_file: PathBuf,
+    /// The network as read.
+    pub data: grid::Network,
+    pub flow: PowerFlow,
+    pub machines: Machines,
+    pub plant: Plant,
+    /// Each plant machine's terminal bus state in the power flow (plant machine order).
+    pub terminals: Vec<TerminalState>,
+    /// The unused `.dyr` records, in one line, if any.
+    pub warning: Option<String>,
+}
+
+/// Why a network file cannot be made a plant.
+#[derive(Debug, Error)]
+pub enum ImportError {
+    #[error(transparent)]
+    Grid(#[from] grid::GridError),
+    #[error("{}: {source}", file.display())]
+    Network { file: PathBuf, source: NetworkError },
+    #[error("{}: {source}", file.display())]
+    Plant { file: PathBuf, source: PlantError },
+    #[error("{}: the steady state from the power flow: {source}", file.display())]
+    Init { file: PathBuf, source: InitError },
+    #[error("{}: no machine with dynamics (every generator is an infinite bus?)", file.display())]
+    NoMachines { file: PathBuf },
+    #[error("nominal frequency must be positive and finite, got {0} Hz")]
+    Frequency(f64),
+}
+
+impl Imported {
+    /// Reads `network` (`.m` or `.raw`) and `dynamics` (`.dyr`), solves the power flow and builds
+    /// the plant.
+    pub fn load(network: &Path, dynamics: &Path, options: &ImportOptions) -> Result<Self, ImportError> {
+        if !(options.frequency_hz.is_finite() && options.frequency_hz > 0.0) {
+            return Err(ImportError::Frequency(options.frequency_hz));
+        }
+        let data = grid::read_network(network)?;
+        let dyr = grid::dyr::read_dyr(dynamics)?;
+        let infinite: Vec<(usize, &str)> = options.infinite.iter().map(|(b, i)| (*b, i.as_str())).collect();
+        let machines = grid::machines::reduce(&data, &dyr, &infinite)?;
+        let flow = powerflow::solve(&data, &options.power_flow)?;
+        let net_err = |source| ImportError::Network {
+            file: network.to_path_buf(),
+            source,
+        };
+        let plant_network = plant_network(&data, &flow, &machines).map_err(net_err)?;
+        let dynamic: Vec<&Machine> = machines
+            .machines
+            .iter()
+            .filter(|m| m.model != MachineModel::InfiniteBus)
+            .collect();
+        if dynamic.is_empty() {
+            return Err(ImportError::NoMachines {
+                file: network.to_path_buf(),
+            });
+        }
+        let base = data.base_mva;
+        let machine_data: Vec<MachineData> = dynamic
+            .iter()
+            .map(|m| machine_data(m, &plant_network, &data, base))
+            .collect::<Result<_, _>>()
+            .map_err(net_err)?;
+        let omega0 = 2.0 * std::f64::consts::PI * options.frequency_hz;
+        let plant = Plant::new(plant_network, machine_data, omega0).map_err(|source| ImportError::Plant {
+            file: network.to_path_buf(),
+            source,
+        })?;
+        let terminals = dynamic.iter().map(|m| terminal(m, &flow)).collect();
+        Ok(Imported {
+            network_file: network.to_path_buf(),
+            dynamics_file: dynamics.to_path_buf(),
+            data,
+            flow,
+            warning: machines.warning.clone(),
+            machines,
+            plant,
+            terminals,
+        })
+    }
+
+    /// The prefault steady state: every machine at its power-flow operating point.
+    pub fn initialize(&self) -> Result<OperatingPoint, ImportError> {
+        self.plant
+            .initialize_from_power_flow(&self.terminals)
+            .map_err(|source| ImportError::Init {
+                file: self.network_file.clone(),
+                source,
+            })
+    }
+}
+
+/// The bus and generator result of machine `m` in the power flow.
+fn terminal(m: &Machine, flow: &PowerFlow) -> TerminalState {
+    let bus = flow.buses.iter().find(|b| b.id == m.bus);
+    let generator = flow
+        .generators
+        .iter()
+        .find(|g| g.bus == m.bus && g.id.trim() == m.id.trim());
+    // Both exist: the power flow solved every bus and generator of the network it was given.
+    let (vm, va) = bus.map_or((1.0, 0.0), |b| (b.vm, b.va_deg.to_radians()));
+    let (p_g, q_g) = generator.map_or((0.0, 0.0), |g| (g.pg, g.qg));
+    TerminalState { vm, va, p_g, q_g }
+}
+
+/// The bus name of bus number `id`.
+fn bus_name(id: usize) -> String {
+    id.to_string()
+}
+
+/// Buses (infinite where an infinite machine sits), shunts with the loads as admittances, and
+/// every in-service branch.
+fn plant_network(
+    data: &grid::Network,
+    flow: &PowerFlow,
+    machines: &Machines,
+) -> Result<Network, NetworkError> {
+    let loads = powerflow::load_admittances(data, flow).unwrap_or_default();
+    let mut shunt = vec![(0.0, 0.0); data.buses.len()];
+    let mut add = |bus: usize, (g, b): (f64, f64)| {
+        if let Some(k) = data.bus_index(bus) {
+            shunt[k].0 += g;
+            shunt[k].1 += b;
+        }
+    };
+    data.shunts.iter().for_each(|s| add(s.bus, (s.g, s.b)));
+    loads.iter().for_each(|l| add(l.bus, (l.g, l.b)));
+    for l in &data.lines {
+        add(l.from, l.shunt_from);
+        add(l.to, l.shunt_to);
+    }
+    for t in &data.transformers {
+        add(t.from, t.shunt_from);
+        add(t.to, t.shunt_to);
+    }
+    let mut nb = NetworkBuilder::new();
+    for (k, bus) in data.buses.iter().enumerate() {
+        let infinite = machines
+            .machines
+            .iter()
+            .any(|m| m.bus == bus.id && m.model == MachineModel::InfiniteBus);
+        let id = match flow.buses.iter().find(|b| b.id == bus.id) {
+            Some(b) if infinite => nb.add_infinite_bus(bus_name(bus.id), b.vm, b.va_deg.to_radians())?,
+            _ => nb.add_bus(bus_name(bus.id))?,
+        };
+        nb.set_shunt(id, shunt[k].0, shunt[k].1)?;
+    }
+    let mut names: Vec<String> = Vec::new();
+    let mut name = |from: usize, to: usize| {
+        let base = format!("{from}-{to}");
+        let count = names.iter().filter(|n| **n == base).count();
+        names.push(base.clone());
+        if count == 0 {
+            base
+        } else {
+            format!("{base}#{}", count + 1)
+        }
+    };
+    let bus = |id: usize| BusId(data.bus_index(id).unwrap_or(usize::MAX));
+    for l in &data.lines {
+        let line = LineData {
+            name: name(l.from, l.to),
+            from: bus(l.from),
+            to: bus(l.to),
+            r: l.r,
+            x: l.x,
+            b_charging: l.b,
+            ..LineData::reactance("", BusId(0), BusId(0), 1.0)
+        };
+        nb.add_line(line)?;
+    }
+    for t in &data.transformers {
+        let line = LineData {
+            name: name(t.from, t.to),
+            from: bus(t.from),
+            to: bus(t.to),
+            r: t.r,
+            x: t.x,
+            b_charging: t.b,
+            ..LineData::reactance("", BusId(0), BusId(0), 1.0)
+        };
+        let ratio = Transformer {
+            tap: t.tap,
+            shift: t.shift_deg.to_radians(),
+        };
+        nb.add_transformer(line, ratio)?;
+    }
+    nb.build()
+}
+
+/// The plant's data of one imported machine (system base).
+fn machine_data(
+    m: &Machine,
+    network: &Network,
+    data: &grid::Network,
+    base: f64,
+) -> Result<MachineData, NetworkError> {
+    let name = format!("{}_{}", m.bus, m.id.trim());
+    let bus = network
+        .bus_id(&bus_name(m.bus))
+        .ok_or_else(|| NetworkError::UnknownBus {
+            what: format!("bus {} of machine {name}", m.bus),
+        })?;
+    // A classical machine is the flux-decay machine with x_d = x'_d and its field held: (3)
+    // then holds E'_q exactly, whatever T'd0 (docs/plant.md); 1 s makes the data valid.
+    let (t_d0, x_d) = match m.model {
+        MachineModel::OneAxis { td0p, xd, .. } => (td0p, xd.max(m.xdp)),
+        _ => (CLASSICAL_T_D0, m.xdp),
+    };
+    let (t_m, t_e, r, k_m, valve) = match &m.turbine {
+        Some(t) => {
+            let mbase = data
+                .generators
+                .iter()
+                .find(|g| g.bus == m.bus && g.id.trim() == m.id.trim())
+                .map_or(base, |g| if g.mbase > 0.0 { g.mbase } else { base });
+            let valve = ValveLimits {
+                x_e_min: t.valve_min * mbase / base,
+                x_e_max: t.valve_max * mbase / base,
+                ..ValveLimits::unlimited()
+            };
+            (t.t_m, t.t_e, t.r, t.k_m, valve)
+        }
+        None => {
+            let (t_m, t_e, r, k_m) = NOMINAL_TURBINE;
+            (t_m, t_e, r, k_m, ValveLimits::unlimited())
+        }
+    };
+    Ok(MachineData {
+        name,
+        bus,
+        x_d,
+        x_d_prime: m.xdp,
+        x_t: 0.0,
+        x_ad: None,
+        t_d0,
+        h: m.h,
+        d: m.d,
+        t_m,
+        t_e,
+        r,
+        k_m,
+        k_e: 1.0,
+        k_c: 1.0,
+        saturation: None,
+        field_limits: FieldLimits::unlimited(),
+        valve_limits: valve,
+    })
+}
