@@ -410,6 +410,32 @@ mod tests {
     }
 
     #[test]
+    fn gensal_keeps_the_transient_constants() {
+        // T'do T''do T''qo H D Xd Xq X'd X''d Xl S(1.0) S(1.2)
+        let text = "5 'GENSAL' 2 5.0 0.05 0.1 3.0 0.5 1.2 0.7 0.35 0.25 0.15 0.0 0.0 /";
+        let d = parse_dyr(text, Path::new("s.dyr")).unwrap();
+        assert_eq!(
+            d.machines[0],
+            MachineRecord {
+                bus: 5,
+                id: "2".into(),
+                line: 1,
+                data: MachineData::Detailed {
+                    model: "GENSAL",
+                    td0p: 5.0,
+                    tq0p: None,
+                    h: 3.0,
+                    d: 0.5,
+                    xd: 1.2,
+                    xq: 0.7,
+                    xdp: 0.35,
+                    xqp: None,
+                },
+            }
+        );
+    }
+
+    #[test]
     fn fortran_exponents() {
         assert_eq!(parse_number("0.30000E-01"), Some(0.03));
         assert_eq!(parse_number("1.5D0"), Some(1.5));

@@ -8,7 +8,8 @@
 //! generators (`ID, PG, QG, QT, QB, VS, MBASE, ZR, ZX`, `STAT`). Not read: ratings, owners,
 //! areas and zones, control modes (tap and shunt regulation are frozen at the stated
 //! values), remote voltage regulation (`IREG`: a generator holds its own terminal).
-//! Three-winding transformers are rejected as unsupported.
+//! Three-winding transformers, HVDC links and static var compensators in service are rejected
+//! as unsupported ([`GridError::Unsupported`](crate::GridError::Unsupported)).
 
 use std::path::Path;
 

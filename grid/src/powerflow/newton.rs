@@ -2,6 +2,7 @@
 
 use faer::Mat;
 use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMat, Triplet};
 use num_complex::Complex64;
 
@@ -47,6 +48,8 @@ pub(crate) fn run(
         }
     }
     let mut iterations = 0;
+    // The Jacobian's pattern is the same at every iterate: one ordering and symbolic analysis.
+    let mut symbolic: Option<SymbolicLu<usize>> = None;
     loop {
         let v: Vec<Complex64> = (0..n).map(|i| Complex64::from_polar(vm[i], va[i])).collect();
         let current = ybus.times(&v);
@@ -125,7 +128,13 @@ pub(crate) fn run(
         };
         let jac =
             SparseColMat::<usize, f64>::try_new_from_triplets(m, m, &triplets).map_err(|_| singular())?;
-        let lu = jac.sp_lu().map_err(|_| singular())?;
+        let symbolic = match &symbolic {
+            Some(s) => s.clone(),
+            None => symbolic
+                .insert(SymbolicLu::try_new(jac.symbolic()).map_err(|_| singular())?)
+                .clone(),
+        };
+        let lu = Lu::try_new_with_symbolic(symbolic, jac.as_ref()).map_err(|_| singular())?;
         let mut dx = Mat::<f64>::from_fn(m, 1, |r, _| -f[r]);
         lu.solve_in_place(dx.as_mut());
         if (0..m).any(|r| !dx[(r, 0)].is_finite()) {
