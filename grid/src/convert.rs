@@ -109,9 +109,23 @@ pub(crate) fn network(net: &BalancedNetwork, flavor: Flavor, file: &Path) -> Res
             });
         }
     }
-    if net.transformers_3w().iter().any(|t| t.in_service) {
+    let unsupported = [
+        (
+            net.transformers_3w().iter().filter(|t| t.in_service).count(),
+            "three-winding transformers",
+        ),
+        (net.hvdc().iter().filter(|h| h.in_service).count(), "HVDC links"),
+        (
+            net.static_var_compensators()
+                .iter()
+                .filter(|s| s.in_service)
+                .count(),
+            "static var compensators",
+        ),
+    ];
+    if let Some((n, what)) = unsupported.iter().find(|(n, _)| *n > 0) {
         return Err(GridError::Unsupported(format!(
-            "{}: three-winding transformers are not supported",
+            "{}: {n} in-service {what}: not supported by this power flow",
             file.display()
         )));
     }

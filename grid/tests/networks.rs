@@ -234,6 +234,18 @@ fn unused_records_are_reported_in_one_warning() {
         w.contains("Toggle ×2 (ANDES event record)") && w.contains("IEEEST ×1"),
         "{w}"
     );
+    // IEEEG1 at bus 2 (MBASE 100): K = 20, T3 = 0.2, T4 = 0.1, K5 = 0.3, K7 = 0.7.
+    let t = m
+        .machines
+        .iter()
+        .find(|m| m.bus == 2)
+        .unwrap()
+        .turbine
+        .as_ref()
+        .unwrap();
+    assert_eq!(t.source, "IEEEG1");
+    assert!((t.r - 0.05).abs() < 1e-12 && (t.k_m - 1.0).abs() < 1e-12);
+    assert_eq!((t.t_e, t.t_m), (0.2, 0.1));
 }
 
 #[test]
