@@ -40,6 +40,8 @@ enum Command {
     Cct(cli::cct::CctArgs),
     /// Sweep two parameters of a scenario: stability or CCT, CSV and heat maps.
     Sweep(cli::sweep::SweepArgs),
+    /// AC power flow of a MATPOWER `.m` or PSS/E `.raw` network.
+    Powerflow(cli::powerflow::PowerflowArgs),
 }
 
 fn main() -> ExitCode {
@@ -62,6 +64,7 @@ fn run(command: Command, out: &mut impl Write) -> Result<(), CliError> {
         Command::Simulate(args) => cli::simulate::run(&args, out),
         Command::Cct(args) => cli::cct::run(&args, out),
         Command::Sweep(args) => cli::sweep::run(&args, out),
+        Command::Powerflow(args) => cli::powerflow::run(&args, out),
     }?;
     out.flush()?;
     Ok(())

@@ -3,6 +3,7 @@
 
 pub mod cct;
 pub mod design;
+pub mod powerflow;
 pub mod simulate;
 pub mod sweep;
 
@@ -27,6 +28,8 @@ pub enum CliError {
     Analysis(#[from] AnalysisError),
     #[error(transparent)]
     Plot(#[from] PlotError),
+    #[error(transparent)]
+    Grid(#[from] grid::GridError),
     #[error("cannot encode the report as JSON: {0}")]
     Json(#[from] serde_json::Error),
     /// Writing to standard output.
