@@ -3,6 +3,7 @@
 
 pub mod cct;
 pub mod design;
+pub mod powerflow;
 pub mod simulate;
 pub mod sweep;
 
@@ -29,6 +30,8 @@ pub enum CliError {
     Plot(#[from] PlotError),
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    Grid(#[from] grid::GridError),
     #[error("cannot encode the report as JSON: {0}")]
     Json(#[from] serde_json::Error),
     /// Writing to standard output.
