@@ -154,24 +154,16 @@ pub fn emit(model: &Model, ir: &mut Ir, syn: &Synthesis) -> Emitted {
     sources.insert(d.interconnection_arg, Source::InterconnectionArg);
     sources.insert(d.v0_arg, Source::V0Arg);
 
+    let states: Vec<String> = model
+        .z
+        .iter()
+        .chain(&model.chain)
+        .map(|s| s.to_string())
+        .collect();
+    let inters: Vec<String> = model.interconnections.iter().map(|s| s.to_string()).collect();
     let mut named = HashMap::new();
-    named.insert(syn.s, "s".to_owned());
-    named.insert(syn.v0, "v0".to_owned());
-    if matches!(d.phi, PhiSyms::Sin { .. }) {
-        named.insert(syn.phi_p, "phi_p".to_owned());
-    }
-    let r = ir.r;
-    for (i, st) in syn.steps.iter().enumerate() {
-        let m = i + 1;
-        if m <= r {
-            named.entry(st.xi_star).or_insert(format!("xi_star_{m}"));
-            if let Some(t) = st.xi_tilde {
-                named.entry(t).or_insert(format!("xi_tilde_{m}"));
-            }
-            if let Some(t) = st.theta {
-                named.entry(t).or_insert(format!("theta_{m}"));
-            }
-        }
+    for (id, name) in syn.names(&states, &inters) {
+        named.entry(id).or_insert(name);
     }
     let mut user_names: Vec<String> = model.roles.keys().cloned().collect();
     user_names.push(model.name.to_string());
