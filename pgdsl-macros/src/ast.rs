@@ -43,6 +43,7 @@ pub struct Output {
     pub expr: Expr,
 }
 
+#[derive(Clone)]
 pub struct Param {
     pub attrs: Vec<Attribute>,
     pub name: Ident,

@@ -1,43 +1,59 @@
 //! The pipeline, top to bottom:
-//! parse → check → lower to symbolic IR → synthesize → share/CSE → emit.
+//! parse → check → lower to symbolic IR → synthesize → share → emit.
 //!
 //! Simplification is not a pass of its own: the arena's constructors keep
 //! every expression canonical as it is built. Sharing inside n-ary sums and
 //! products (`share`) runs per emitted function, and common subexpressions
 //! are bound by use counts when the emitter prints (`emit::cse`).
 
-use proc_macro2::{Group, Span, TokenStream, TokenTree};
-use quote::quote;
+use proc_macro2::TokenStream;
+use quote::quote_spanned;
 
-use crate::{check, emit, fallback, lower, synth};
+use crate::ast::System;
+use crate::emit::{self, Emitted, Shape, at};
+use crate::{check, fallback, lower, share, synth};
 
 pub fn expand(input: TokenStream) -> TokenStream {
-    let system: crate::ast::System = match syn::parse2(input) {
+    let system: System = match syn::parse2(input) {
         Ok(s) => s,
         Err(e) => return e.to_compile_error(),
     };
-    let skeleton = fallback::Skeleton::of(&system);
-    let model = match check::check(system) {
-        Ok(m) => m,
-        Err(e) => return skeleton.with_error(e),
-    };
-    let mut ir = match lower::lower(&model) {
-        Ok(ir) => ir,
-        Err(e) => return skeleton.with_error(e),
-    };
+    let skeleton = fallback::shape_of(&system);
+    match compile(system) {
+        Ok((shape, emitted)) => with_source(&shape, emitted.items),
+        Err(e) => fallback::with_error(&skeleton, e),
+    }
+}
+
+/// A parsed declaration → its items, or the first stage's errors.
+pub fn compile(system: System) -> syn::Result<(Shape, Emitted)> {
+    let model = check::check(system)?;
+    let mut ir = lower::lower(&model)?;
     let synthesis = synth::synthesize(&mut ir, model.weighting);
     if ir.arena.overflowed() {
-        let e = syn::Error::new(
+        return Err(syn::Error::new(
             model.name.span(),
             "the synthesis overflowed exact 128-bit rational arithmetic; please report this model",
-        );
-        return skeleton.with_error(e);
+        ));
     }
-    let emitted = emit::emit(&model, &mut ir, &synthesis);
-    let source = pretty(&emitted.items);
-    let items = &emitted.items;
-    let name = &model.name;
-    let out = quote! {
+    let shape = Shape::of_model(&model, &ir, &synthesis);
+    let mut functions = emit::functions(&shape, &ir, &synthesis);
+    // Sharing runs per function: a pair is worth a node only if it occurs
+    // twice in the code that one function executes.
+    for f in &mut functions {
+        let (roots, renamed) = share::share(&mut ir.arena, &f.roots);
+        f.reroot(roots, &renamed);
+    }
+    let emitted = emit::emit(&shape, &ir, &synthesis, &functions);
+    Ok((shape, emitted))
+}
+
+/// The items and, as `SOURCE`, their formatted text.
+fn with_source(shape: &Shape, items: TokenStream) -> TokenStream {
+    let source = pretty(&items);
+    let name = &shape.name;
+    let span = at(name.span());
+    quote_spanned! {span=>
         #items
         impl #name {
             /// The code above as `pgdsl::backstepping!` generated it, formatted
@@ -45,28 +61,7 @@ pub fn expand(input: TokenStream) -> TokenStream {
             /// every change of the synthesis like code.
             pub const SOURCE: &'static str = #source;
         }
-    };
-    respan(out, Span::call_site().located_at(name.span()))
-}
-
-/// Gives every token call-site hygiene at one single-token location (the
-/// system's name). `Span::call_site()` alone covers the whole invocation,
-/// which misleads span-based lints (clippy's `possible_missing_comma` sees a
-/// line break between every operand and its operator).
-fn respan(ts: TokenStream, span: Span) -> TokenStream {
-    ts.into_iter()
-        .map(|tt| match tt {
-            TokenTree::Group(g) => {
-                let mut ng = Group::new(g.delimiter(), respan(g.stream(), span));
-                ng.set_span(span);
-                TokenTree::Group(ng)
-            }
-            mut other => {
-                other.set_span(span);
-                other
-            }
-        })
-        .collect()
+    }
 }
 
 /// prettyplease-formatted source of generated items.

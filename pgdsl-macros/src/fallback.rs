@@ -1,118 +1,137 @@
-//! When a declaration is rejected, still emit its types with the right
+//! When a declaration is rejected, still emit its items with the right
 //! shape and `unreachable!()` bodies (thiserror's `fallback.rs`), so the user
-//! sees the one real error and not fifty follow-ups where the types are used.
+//! sees the one real error and not fifty follow-ups where the items are used.
+//!
+//! The items come from the same templates as a successful expansion
+//! (`emit::fallback`); only their [`Shape`] is read off the raw syntax tree,
+//! as well as it can be: names deduplicated, counts as declared, the
+//! weighting the bounds call for, and the φ helpers a chain of this length
+//! needs (φ, φ', …, φ^(r+1)).
 
-use proc_macro2::TokenStream;
-use quote::{format_ident, quote};
-use syn::{Ident, Visibility};
+use proc_macro2::{Span, TokenStream};
+use quote::quote_spanned;
+use syn::Ident;
 
-use crate::ast::{Item, System};
+use crate::ast::{Item, Param, System, TermKind, WeightingKind};
+use crate::emit::{Shape, at, shape::BoundShape};
+use crate::errors::Errors;
 
-pub struct Skeleton {
-    vis: Visibility,
-    name: Ident,
-    params: Vec<Ident>,
-    coefficients: Vec<Ident>,
-    states: usize,
+/// The shape of the items a declaration asks for, read off its syntax tree.
+pub fn shape_of(sys: &System) -> Shape {
+    let (attrs, cite) = crate::check::paper_attribute(sys.attrs.clone(), &mut Errors::new());
+    let mut shape = Shape {
+        attrs,
+        vis: sys.vis.clone(),
+        name: sys.name.clone(),
+        cite,
+        params: Vec::new(),
+        coefficients: Vec::new(),
+        z: Vec::new(),
+        chain: Vec::new(),
+        input: Ident::new("u", sys.name.span()),
+        disturbance: None,
+        interconnections: Vec::new(),
+        bounds: Vec::new(),
+        equation_docs: Vec::new(),
+        equation_spans: Vec::new(),
+        output_name: "y".to_owned(),
+        output_docs: String::new(),
+        weighting: WeightingKind::Linear,
+        n_d: 0,
+        splits: Vec::new(),
+        levels: Vec::new(),
+        phi_orders: Vec::new(),
+    };
+    let mut declared_weighting = None;
+    for item in &sys.items {
+        read_item(&mut shape, item, &mut declared_weighting);
+    }
+    dedup(&mut shape.z);
+    dedup(&mut shape.chain);
+    shape.equation_docs = vec![String::new(); shape.n()];
+    shape.equation_spans = vec![sys.name.span(); shape.n()];
+    shape.splits = vec![0; shape.interconnections.len()];
+    shape.levels = vec![0; shape.interconnections.len()];
+    let any_linear = shape
+        .bounds
+        .iter()
+        .flat_map(|b| &b.terms)
+        .any(|t| t.1 == TermKind::Linear);
+    shape.weighting = match declared_weighting {
+        _ if any_linear => WeightingKind::Linear,
+        Some(k) => k,
+        None if shape.bounds.is_empty() => WeightingKind::Linear,
+        None => WeightingKind::Sin,
+    };
+    if shape.weighting == WeightingKind::Sin {
+        shape.phi_orders = (0..=shape.r() as u8 + 1).collect();
+    }
+    shape
 }
 
-impl Skeleton {
-    pub fn of(sys: &System) -> Self {
-        let mut params = Vec::new();
-        let mut coefficients: Vec<Ident> = Vec::new();
-        let mut states = 0;
-        for item in &sys.items {
-            match item {
-                Item::Params(_, ps) => params.extend(ps.iter().map(|p| p.name.clone())),
-                Item::Z(_, v) | Item::Chain(_, v) => states += v.len(),
-                Item::Bound(b) => {
-                    for t in &b.terms {
-                        if !coefficients.contains(&t.coefficient) {
-                            coefficients.push(t.coefficient.clone());
-                        }
-                    }
+/// One declaration's contribution to the shape (the first of each kind).
+fn read_item(shape: &mut Shape, item: &Item, weighting: &mut Option<WeightingKind>) {
+    match item {
+        Item::Params(_, ps) => {
+            for p in ps {
+                if !shape.params.iter().any(|q: &Param| q.name == p.name) {
+                    shape.params.push(p.clone());
                 }
-                _ => {}
             }
         }
-        params.dedup_by(|a, b| a == b);
-        Skeleton {
-            vis: sys.vis.clone(),
-            name: sys.name.clone(),
-            params,
-            coefficients,
-            states,
+        Item::Z(_, v) if shape.z.is_empty() => shape.z = v.clone(),
+        Item::Chain(_, v) if shape.chain.is_empty() => shape.chain = v.clone(),
+        Item::Input(_, i) => shape.input = i.clone(),
+        Item::Disturbance(_, d) => shape.disturbance = Some(d.clone()),
+        Item::Interconnection(_, v) if shape.interconnections.is_empty() => {
+            shape.interconnections = v.clone();
+            dedup(&mut shape.interconnections);
         }
+        Item::Bound(b) => {
+            for t in &b.terms {
+                if !shape.coefficients.contains(&t.coefficient) {
+                    shape.coefficients.push(t.coefficient.clone());
+                }
+            }
+            let terms = b
+                .terms
+                .iter()
+                .map(|t| {
+                    let coord = shape.z.iter().position(|z| *z == t.state).unwrap_or(0);
+                    (t.coefficient.clone(), t.kind, coord, t.state.clone())
+                })
+                .collect();
+            shape.bounds.push(BoundShape {
+                symbol: b.symbol.clone(),
+                terms,
+            });
+        }
+        Item::Weighting(_, k) => *weighting = Some(*k),
+        _ => {}
     }
+}
 
-    pub fn with_error(&self, e: syn::Error) -> TokenStream {
-        let err = e.to_compile_error();
-        let Skeleton {
-            vis,
-            name,
-            params,
-            coefficients,
-            states,
-        } = self;
-        let params_ty = format_ident!("{}Params", name);
-        let bounds_ty = format_ident!("{}Bounds", name);
-        let mut seen = std::collections::HashSet::new();
-        let params: Vec<&Ident> = params.iter().filter(|p| seen.insert(p.to_string())).collect();
-        let name_str = name.to_string();
-        // Every item and trait impl of a successful expansion, with the same
-        // signatures and `unreachable!()` bodies: uses compile, the error stands alone.
-        quote! {
-            #err
-            #[derive(Clone, Debug)]
-            #vis struct #name;
-            #[derive(Clone, Copy, Debug, PartialEq)]
-            #vis struct #params_ty { #(pub #params: f64),* }
-            #[derive(Clone, Debug, Default, PartialEq)]
-            #vis struct #bounds_ty { #(pub #coefficients: Vec<f64>),* }
-            #[allow(unused_variables, clippy::all)]
-            impl #name {
-                pub const INFO: ::pgdsl::ModelInfo = ::pgdsl::ModelInfo {
-                    name: #name_str,
-                    states: &[],
-                    kappa: 0,
-                    r: 0,
-                    weighting: ::pgdsl::WeightingKind::Linear,
-                    n_d: 0,
-                    interconnections: &[],
-                };
-                pub const SOURCE: &'static str = "";
-                pub const OPS: usize = 0;
-                pub fn plan(params: &#params_ty, design: &::pgdsl::Design, bounds: &#bounds_ty)
-                    -> ::core::result::Result<::pgdsl::Plan, ::pgdsl::DesignError> { unreachable!() }
-                pub fn new(params: #params_ty, design: &::pgdsl::Design, solution: &::pgdsl::SubsystemSolution, sum_rho: f64)
-                    -> ::core::result::Result<Self, ::pgdsl::DesignError> { unreachable!() }
-                pub fn control(&self, x: &[f64; #states]) -> f64 { unreachable!() }
-                pub fn storage(&self, x: &[f64; #states]) -> f64 { unreachable!() }
-                pub fn output(&self, x: &[f64; #states]) -> f64 { unreachable!() }
-                pub fn weighting(&self) -> ::pgdsl::Weighting { unreachable!() }
-            }
-            #[allow(unused_variables)]
-            impl ::pgdsl::Model for #name {
-                type Params = #params_ty;
-                type Bounds = #bounds_ty;
-                const INFO: ::pgdsl::ModelInfo = #name::INFO;
-                fn plan(params: &Self::Params, design: &::pgdsl::Design, bounds: &Self::Bounds)
-                    -> ::core::result::Result<::pgdsl::Plan, ::pgdsl::DesignError> { unreachable!() }
-                fn from_solution(params: Self::Params, design: &::pgdsl::Design, solution: &::pgdsl::SubsystemSolution, sum_rho: f64)
-                    -> ::core::result::Result<Self, ::pgdsl::DesignError> { unreachable!() }
-            }
-            #[allow(unused_variables)]
-            impl ::pgdsl::Subsystem for #name {
-                fn info(&self) -> &'static ::pgdsl::ModelInfo { unreachable!() }
-                fn control(&self, x: &[f64]) -> f64 { unreachable!() }
-                fn virtual_control(&self, m: usize, x: &[f64]) -> f64 { unreachable!() }
-                fn virtual_control_gradient(&self, m: usize, x: &[f64]) -> Vec<f64> { unreachable!() }
-                fn storage(&self, x: &[f64]) -> f64 { unreachable!() }
-                fn storage_gradient(&self, x: &[f64]) -> Vec<f64> { unreachable!() }
-                fn dissipation_bound(&self, x: &[f64], d: f64, interconnection: f64) -> f64 { unreachable!() }
-                fn dynamics(&self, x: &[f64], u: f64, interconnections: &[f64], d: f64) -> Vec<f64> { unreachable!() }
-                fn weighting(&self) -> ::pgdsl::Weighting { unreachable!() }
-            }
+fn dedup(v: &mut Vec<Ident>) {
+    let mut seen = Vec::new();
+    v.retain(|i| {
+        let new = !seen.contains(i);
+        seen.push(i.clone());
+        new
+    });
+}
+
+/// The error, then the fallback items.
+pub fn with_error(shape: &Shape, e: syn::Error) -> TokenStream {
+    let err = e.to_compile_error();
+    let items = crate::emit::fallback(shape);
+    let name = &shape.name;
+    let span: Span = at(name.span());
+    quote_spanned! {span=>
+        #err
+        #items
+        impl #name {
+            /// The expansion of a rejected declaration is its fallback: no source.
+            pub const SOURCE: &'static str = "";
         }
     }
 }

@@ -126,10 +126,7 @@ fn growth_table(max_r: usize, nonlinear_chain: bool, sin_bound: bool) -> Vec<(us
             let start = std::time::Instant::now();
             let system: crate::ast::System =
                 syn::parse2(growth_variant(r, nonlinear_chain, sin_bound)).expect("parses");
-            let model = crate::check::check(system).expect("checks");
-            let mut ir = crate::lower::lower(&model).expect("lowers");
-            let syn = crate::synth::synthesize(&mut ir, model.weighting);
-            let emitted = crate::emit::emit(&model, &mut ir, &syn);
+            let (_, emitted) = crate::expand::compile(system).expect("compiles");
             let _ = pretty(&emitted.items);
             let ms = start.elapsed().as_secs_f64() * 1e3;
             let total: usize = emitted.ops.iter().map(|(_, n)| n).sum();
@@ -198,10 +195,7 @@ fn model_expansion_report() {
         let out = expand(tokens);
         let elapsed = start.elapsed();
         let system: crate::ast::System = syn::parse2(model(&name)).expect("parses");
-        let m = crate::check::check(system).expect("checks");
-        let mut ir = crate::lower::lower(&m).expect("lowers");
-        let syn = crate::synth::synthesize(&mut ir, m.weighting);
-        let emitted = crate::emit::emit(&m, &mut ir, &syn);
+        let (shape, emitted) = crate::expand::compile(system).expect("compiles");
         let total: usize = emitted.ops.iter().map(|(_, n)| n).sum();
         let control = emitted
             .ops
@@ -214,8 +208,8 @@ fn model_expansion_report() {
         );
         println!(
             "{name} | {} | {} | {total} | {control} | {:.1} ms",
-            m.r(),
-            m.kappa(),
+            shape.r(),
+            shape.kappa(),
             elapsed.as_secs_f64() * 1e3
         );
     }

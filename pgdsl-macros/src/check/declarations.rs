@@ -136,7 +136,7 @@ fn chain_states(name: &Ident, chain: Option<(Span, Vec<Ident>)>, errs: &mut Erro
 /// `#[paper(excitation)]` or `#[paper(steam_valve)]`: the system is one of
 /// the paper's loops, so its documentation cites the paper's equations.
 /// Removed from the attributes passed on to the generated struct.
-pub(super) fn paper_attribute(attrs: Vec<Attribute>, errs: &mut Errors) -> (Vec<Attribute>, Cite) {
+pub fn paper_attribute(attrs: Vec<Attribute>, errs: &mut Errors) -> (Vec<Attribute>, Cite) {
     let mut cite = Cite::Theory;
     let mut kept = Vec::new();
     for attr in attrs {

@@ -26,6 +26,7 @@ use syn::{Attribute, Ident, Visibility};
 
 use crate::ast::*;
 use crate::errors::Errors;
+pub use declarations::paper_attribute;
 pub use suggest::nearest;
 
 /// What a name in the declaration stands for.

@@ -397,7 +397,7 @@ fn join(parts: &[TokenStream], sep: TokenStream) -> TokenStream {
 
 /// A float literal that round-trips; scientific notation for very small or
 /// large magnitudes (`5.638100876196114e-7`, not `0.0000005638…`).
-fn float(v: f64) -> TokenStream {
+pub(super) fn float(v: f64) -> TokenStream {
     let a = v.abs();
     let lit = if a != 0.0 && !(1e-4..1e16).contains(&a) {
         format!("{a:e}").parse::<Literal>().expect("a float literal")

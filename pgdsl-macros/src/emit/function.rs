@@ -1,118 +1,327 @@
-//! One emitted function: signature, the preamble binding the symbols it uses, the body.
+//! One emitted function: its header (from the [`Signature`]), the preamble
+//! binding the symbols it uses, the body. [`stub`] is the same header with
+//! an `unreachable!()` body, for the fallback.
 
-use super::*;
+use std::collections::{BTreeSet, HashMap};
+
+use proc_macro2::{Ident, TokenStream};
+use quote::{format_ident, quote, quote_spanned};
+
+use super::body::{Printer, reachable_syms};
+use super::names::Names;
+use super::shape::Shape;
+use super::signatures::{Kind, Receiver, Ret, Signature};
+use super::{Ctx, Function, Source, at, lit, respan};
+use crate::sym::Sym;
+
+/// The argument names of a function, and which of them its body reads:
+/// an unused one is spelled `_x`, so the signature stays the same.
+struct Args {
+    x: Ident,
+    input: Ident,
+    inters: Ident,
+    dist: Ident,
+    inter_arg: Ident,
+    v0: Ident,
+    params: Ident,
+}
+
+/// Which arguments a body reads.
+#[derive(Default)]
+struct Used {
+    x: bool,
+    input: bool,
+    inters: bool,
+    dist: bool,
+    inter_arg: bool,
+    v0: bool,
+    params: bool,
+}
+
+impl Used {
+    fn of(syms: &BTreeSet<Sym>, sources: &HashMap<Sym, Source>) -> Self {
+        let mut u = Used::default();
+        for src in syms.iter().filter_map(|s| sources.get(s)) {
+            match src {
+                Source::State(_) => u.x = true,
+                Source::Input => u.input = true,
+                Source::Interconnection(_) => u.inters = true,
+                Source::Disturbance => u.dist = true,
+                Source::InterconnectionArg => u.inter_arg = true,
+                Source::V0Arg => u.v0 = true,
+                Source::Param(_) => u.params = true,
+                Source::Gain(..) | Source::Field(_) | Source::Const(_) => {}
+            }
+        }
+        u
+    }
+}
+
+fn underscore(used: bool, id: &Ident) -> Ident {
+    if used {
+        id.clone()
+    } else {
+        format_ident!("_{}", id)
+    }
+}
+
+/// `pub fn name(args) -> ret`, with its docs and attributes.
+fn header(shape: &Shape, sig: &Signature, args: &Args, used: &Used, long: bool) -> TokenStream {
+    let n = lit(shape.n());
+    let x = underscore(used.x, &args.x);
+    let params = match sig.receiver {
+        Receiver::State => quote! { (&self, #x: &[f64; #n]) },
+        Receiver::Dynamics => {
+            let l = lit(shape.interconnections.len());
+            let u = underscore(used.input, &args.input);
+            let d = underscore(used.dist, &args.dist);
+            let i = underscore(used.inters, &args.inters);
+            quote! { (&self, #x: &[f64; #n], #u: f64, #i: &[f64; #l], #d: f64) }
+        }
+        Receiver::Dissipation => {
+            let d = underscore(used.dist, &args.dist);
+            let i = underscore(used.inter_arg, &args.inter_arg);
+            quote! { (&self, #x: &[f64; #n], #d: f64, #i: f64) }
+        }
+        Receiver::Weighting => {
+            let v0 = underscore(used.v0, &args.v0);
+            quote! { (&self, #v0: f64) }
+        }
+        Receiver::Params => {
+            let ty = format_ident!("{}Params", shape.name);
+            let p = underscore(used.params, &args.params);
+            quote! { (#p: &#ty) }
+        }
+    };
+    let ret = match sig.ret {
+        Ret::Scalar => quote! { f64 },
+        Ret::Array(len) => {
+            let len = lit(len);
+            quote! { [f64; #len] }
+        }
+        Ret::Matrix(k) => {
+            let k = lit(k);
+            quote! { [[f64; #k]; #k] }
+        }
+    };
+    let name = &sig.name;
+    let docs = sig.docs.iter().map(|d| {
+        let d = format!(" {d}");
+        quote! { #[doc = #d] }
+    });
+    let allow = long.then(|| quote! { #[allow(clippy::too_many_lines)] });
+    quote! {
+        #(#docs)*
+        #allow
+        #[must_use]
+        pub fn #name #params -> #ret
+    }
+}
+
+/// The header of `sig` with an `unreachable!()` body.
+pub(super) fn stub(shape: &Shape, sig: &Signature) -> TokenStream {
+    let args = Args {
+        x: format_ident!("x"),
+        input: format_ident!("u"),
+        inters: format_ident!("interconnections"),
+        dist: format_ident!("d"),
+        inter_arg: format_ident!("interconnection"),
+        v0: format_ident!("v0"),
+        params: format_ident!("params"),
+    };
+    let head = header(shape, sig, &args, &Used::default(), false);
+    respan(quote! { #head { unreachable!() } }, at(sig.span))
+}
 
 impl Ctx<'_> {
-    /// A function: signature, the preamble that binds the symbols it uses, the body.
-    pub(super) fn function(&mut self, spec: &FnSpec, named: &HashMap<Id, String>) -> (TokenStream, usize) {
+    /// A function: header, the preamble that binds the symbols it uses, the body.
+    pub(super) fn function(&self, f: &Function) -> (TokenStream, usize) {
+        let sig = &f.sig;
         let arena = &self.ir.arena;
-        let n = self.n();
         let mut names = Names::new(self.user_names.iter().cloned());
-        let used: BTreeSet<Sym> = reachable_syms(arena, &spec.roots);
+        let args = self.args(&mut names, sig.receiver);
+        let used: BTreeSet<Sym> = reachable_syms(arena, &f.roots);
         let mut locals: HashMap<Sym, Ident> = HashMap::new();
-        let mut pre: Vec<TokenStream> = Vec::new();
-        let x = names.fresh("x");
-        let inter = if spec.receiver == Receiver::Dynamics {
-            names.fresh("interconnections")
-        } else {
-            format_ident!("interconnections")
-        };
-        let inter_arg = if spec.receiver == Receiver::Dissipation {
-            names.fresh("interconnection")
-        } else {
-            format_ident!("interconnection")
-        };
-        let v0 = if spec.receiver == Receiver::Weighting {
-            names.fresh("v0")
-        } else {
-            format_ident!("v0")
-        };
+        let mut pre = Vec::new();
+        pre.extend(self.bind_states(&used, &args, &mut names, &mut locals));
+        pre.extend(self.bind_params(&used, sig.receiver, &mut names, &mut locals));
+        pre.extend(self.bind_interconnections(&used, &args, &mut names, &mut locals));
+        pre.extend(self.bind_design(&used, &args, &mut names, &mut locals));
 
-        // States.
-        let state_names: Vec<&Ident> = self.model.z.iter().chain(&self.model.chain).collect();
-        if used
-            .iter()
-            .any(|s| matches!(self.sources.get(s), Some(Source::State(_))))
-        {
-            let pats: Vec<TokenStream> = state_names
-                .iter()
-                .enumerate()
-                .map(|(i, id)| {
-                    let s = self.ir.syms.states[i];
-                    if used.contains(&s) {
-                        let id = names.user(id);
-                        locals.insert(s, id.clone());
-                        quote! { #id }
-                    } else {
-                        quote! { _ }
-                    }
-                })
-                .collect();
-            pre.push(quote! { let [#(#pats),*] = *#x; });
+        let rank = self.rank();
+        let body = Printer::new(arena, &locals, &rank, &f.named, names).body(&f.roots);
+        let span = at(sig.span);
+        let value = self.value(sig, body.roots);
+        let head = header(
+            self.shape,
+            sig,
+            &args,
+            &Used::of(&used, &self.sources),
+            body.stmts.len() > 40,
+        );
+        let head = respan(head, span);
+        let pre = respan(quote! { #(#pre)* }, span);
+        let stmts = &body.stmts;
+        let stmts = respan(quote! { #(#stmts)* }, span);
+        let ts = quote_spanned! {span=>
+            #head {
+                #pre
+                #stmts
+                #value
+            }
+        };
+        (ts, body.ops)
+    }
+
+    /// The returned value; each row of `dynamics` at its equation's line.
+    fn value(&self, sig: &Signature, roots: Vec<TokenStream>) -> TokenStream {
+        let span = at(sig.span);
+        let roots: Vec<TokenStream> = match sig.kind {
+            Kind::Dynamics => roots
+                .into_iter()
+                .zip(&self.shape.equation_spans)
+                .map(|(r, &s)| respan(r, at(s)))
+                .collect(),
+            _ => roots.into_iter().map(|r| respan(r, span)).collect(),
+        };
+        match sig.ret {
+            Ret::Scalar => quote_spanned! {span=> #(#roots)* },
+            Ret::Array(_) => quote_spanned! {span=> [#(#roots),*] },
+            Ret::Matrix(k) => {
+                let rows = roots.chunks(k).map(|row| quote_spanned! {span=> [#(#row),*] });
+                quote_spanned! {span=> [#(#rows),*] }
+            }
         }
-        // Parameters.
-        let used_params: Vec<(usize, Sym)> = self
-            .ir
-            .syms
-            .params
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| used.contains(s))
-            .map(|(i, s)| (i, *s))
-            .collect();
-        if !used_params.is_empty() {
-            let ty = &self.params_ty;
-            let fields: Vec<Ident> = used_params
-                .iter()
-                .map(|&(i, s)| {
-                    let id = names.user(&self.model.params[i].name);
-                    locals.insert(s, id.clone());
-                    id
-                })
-                .collect();
-            let rest = if used_params.len() < self.ir.syms.params.len() {
-                quote! { , .. }
+    }
+
+    /// The argument names, reserved so that no local shadows them.
+    fn args(&self, names: &mut Names, receiver: Receiver) -> Args {
+        let fresh_if = |names: &mut Names, cond: bool, name: &str| {
+            if cond {
+                names.fresh(name)
             } else {
-                quote! {}
-            };
-            let src = if spec.receiver == Receiver::Params {
-                quote! { *params }
-            } else {
-                quote! { self.params }
-            };
-            pre.push(quote! { let #ty { #(#fields),* #rest } = #src; });
-        }
-        // Interconnection values.
-        if used
-            .iter()
-            .any(|s| matches!(self.sources.get(s), Some(Source::Interconnection(_))))
-        {
-            let pats: Vec<TokenStream> = self
-                .ir
-                .syms
-                .interconnections
-                .iter()
-                .enumerate()
-                .map(|(i, &s)| {
-                    if used.contains(&s) {
-                        let id = names.user(&self.model.interconnections[i]);
-                        locals.insert(s, id.clone());
-                        quote! { #id }
-                    } else {
-                        quote! { _ }
-                    }
-                })
-                .collect();
-            pre.push(quote! { let [#(#pats),*] = *#inter; });
-        }
-        // Design values and arguments.
-        let input = names.user(&self.model.input);
-        let dist = match &self.model.disturbance {
+                format_ident!("{}", name)
+            }
+        };
+        let x = names.fresh("x");
+        let inters = fresh_if(names, receiver == Receiver::Dynamics, "interconnections");
+        let inter_arg = fresh_if(names, receiver == Receiver::Dissipation, "interconnection");
+        let v0 = fresh_if(names, receiver == Receiver::Weighting, "v0");
+        let input = names.user(&self.shape.input);
+        let dist = match &self.shape.disturbance {
             Some(d) => names.user(d),
             None => names.fresh("d"),
         };
-        for &s in &used {
-            match self.sources.get(&s).copied() {
+        Args {
+            x,
+            input,
+            inters,
+            dist,
+            inter_arg,
+            v0,
+            params: format_ident!("params"),
+        }
+    }
+
+    /// `let [delta, omega, _] = *x;`
+    fn bind_states(
+        &self,
+        used: &BTreeSet<Sym>,
+        args: &Args,
+        names: &mut Names,
+        locals: &mut HashMap<Sym, Ident>,
+    ) -> Option<TokenStream> {
+        let syms = &self.ir.syms.states;
+        if !syms.iter().any(|s| used.contains(s)) {
+            return None;
+        }
+        let pats = self.shape.states().zip(syms).map(|(id, s)| {
+            if used.contains(s) {
+                let id = names.user(id);
+                locals.insert(*s, id.clone());
+                quote! { #id }
+            } else {
+                quote! { _ }
+            }
+        });
+        let pats: Vec<TokenStream> = pats.collect();
+        let x = &args.x;
+        Some(quote! { let [#(#pats),*] = *#x; })
+    }
+
+    /// `let ModelParams { h, omega0, .. } = self.params;`
+    fn bind_params(
+        &self,
+        used: &BTreeSet<Sym>,
+        receiver: Receiver,
+        names: &mut Names,
+        locals: &mut HashMap<Sym, Ident>,
+    ) -> Option<TokenStream> {
+        let all = &self.ir.syms.params;
+        let fields: Vec<Ident> = all
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| used.contains(s))
+            .map(|(i, &s)| {
+                let id = names.user(&self.shape.params[i].name);
+                locals.insert(s, id.clone());
+                id
+            })
+            .collect();
+        if fields.is_empty() {
+            return None;
+        }
+        let rest = (fields.len() < all.len()).then(|| quote! { , .. });
+        let src = match receiver {
+            Receiver::Params => quote! { *params },
+            _ => quote! { self.params },
+        };
+        let ty = &self.params_ty;
+        Some(quote! { let #ty { #(#fields),* #rest } = #src; })
+    }
+
+    /// `let [gamma] = *interconnections;`
+    fn bind_interconnections(
+        &self,
+        used: &BTreeSet<Sym>,
+        args: &Args,
+        names: &mut Names,
+        locals: &mut HashMap<Sym, Ident>,
+    ) -> Option<TokenStream> {
+        let syms = &self.ir.syms.interconnections;
+        if !syms.iter().any(|s| used.contains(s)) {
+            return None;
+        }
+        let pats: Vec<TokenStream> = syms
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                if used.contains(s) {
+                    let id = names.user(&self.shape.interconnections[i]);
+                    locals.insert(*s, id.clone());
+                    quote! { #id }
+                } else {
+                    quote! { _ }
+                }
+            })
+            .collect();
+        let inters = &args.inters;
+        Some(quote! { let [#(#pats),*] = *#inters; })
+    }
+
+    /// Design values (`let tau = self.gains.tau;`), weighting fields,
+    /// expansion-time constants and the scalar arguments.
+    fn bind_design(
+        &self,
+        used: &BTreeSet<Sym>,
+        args: &Args,
+        names: &mut Names,
+        locals: &mut HashMap<Sym, Ident>,
+    ) -> Vec<TokenStream> {
+        let arena = &self.ir.arena;
+        let mut pre = Vec::new();
+        for &s in used {
+            let local = match self.sources.get(&s).copied() {
                 Some(Source::Gain(field, idx)) => {
                     let local = names.fresh(arena.sym_name(s));
                     let f = format_ident!("{}", field);
@@ -128,107 +337,47 @@ impl Ctx<'_> {
                         }
                     };
                     pre.push(quote! { let #local = #access; });
-                    locals.insert(s, local);
+                    local
                 }
                 Some(Source::Field(field)) => {
                     let local = names.fresh(field);
                     let f = format_ident!("{}", field);
                     pre.push(quote! { let #local = self.#f; });
-                    locals.insert(s, local);
+                    local
                 }
-                Some(Source::Input) => {
-                    locals.insert(s, input.clone());
+                Some(Source::Const(i)) => {
+                    let c = &self.syn.constants[i];
+                    let local = names.fresh(c.name);
+                    let doc = format!(" {}", c.doc);
+                    let value = super::body::float(c.value);
+                    pre.push(quote! { #[doc = #doc] const #local: f64 = #value; });
+                    local
                 }
-                Some(Source::Disturbance) => {
-                    locals.insert(s, dist.clone());
-                }
-                Some(Source::InterconnectionArg) => {
-                    locals.insert(s, inter_arg.clone());
-                }
-                Some(Source::V0Arg) => {
-                    locals.insert(s, v0.clone());
-                }
-                Some(Source::State(_) | Source::Param(_) | Source::Interconnection(_)) => {}
+                Some(Source::Input) => args.input.clone(),
+                Some(Source::Disturbance) => args.dist.clone(),
+                Some(Source::InterconnectionArg) => args.inter_arg.clone(),
+                Some(Source::V0Arg) => args.v0.clone(),
+                Some(Source::State(_) | Source::Param(_) | Source::Interconnection(_)) => continue,
                 None => panic!("symbol `{}` has no source", arena.sym_name(s)),
-            }
+            };
+            locals.insert(s, local);
         }
+        pre
+    }
 
-        let rank: HashMap<Sym, u8> = self
-            .sources
+    /// Display rank of a symbol in products: parameters, then design
+    /// values, then states (`damping * omega` reads like the paper).
+    fn rank(&self) -> HashMap<Sym, u8> {
+        self.sources
             .iter()
             .map(|(&s, src)| {
                 let r = match src {
                     Source::Param(_) => 0,
-                    Source::Gain(..) | Source::Field(_) => 1,
+                    Source::Gain(..) | Source::Field(_) | Source::Const(_) => 1,
                     _ => 2,
                 };
                 (s, r)
             })
-            .collect();
-        let body = Printer::new(arena, &locals, &rank, named, names).body(&spec.roots);
-        let stmts = &body.stmts;
-        let roots = &body.roots;
-        let (ret_ty, value) = match spec.ret {
-            Ret::Scalar => (quote! { f64 }, quote! { #(#roots)* }),
-            Ret::Array => {
-                let len = lit(spec.roots.len());
-                (quote! { [f64; #len] }, quote! { [#(#roots),*] })
-            }
-            Ret::Matrix(k) => {
-                let rows: Vec<TokenStream> = roots.chunks(k).map(|row| quote! { [#(#row),*] }).collect();
-                let k = lit(k);
-                (quote! { [[f64; #k]; #k] }, quote! { [#(#rows),*] })
-            }
-        };
-        let name = &spec.name;
-        let docs = spec.docs.iter().map(|d| {
-            let d = format!(" {d}");
-            quote! { #[doc = #d] }
-        });
-        let underscore = |used: bool, id: &Ident| {
-            if used {
-                id.clone()
-            } else {
-                format_ident!("_{}", id)
-            }
-        };
-        let uses =
-            |pred: &dyn Fn(&Source) -> bool| used.iter().any(|s| self.sources.get(s).is_some_and(pred));
-        let n = lit(n);
-        let sig = match spec.receiver {
-            Receiver::State => quote! { (&self, #x: &[f64; #n]) },
-            Receiver::Dynamics => {
-                let l = lit(self.ir.syms.interconnections.len());
-                let u = underscore(uses(&|s| *s == Source::Input), &input);
-                let d = underscore(uses(&|s| *s == Source::Disturbance), &dist);
-                let i = underscore(uses(&|s| matches!(s, Source::Interconnection(_))), &inter);
-                quote! { (&self, #x: &[f64; #n], #u: f64, #i: &[f64; #l], #d: f64) }
-            }
-            Receiver::Dissipation => {
-                let d = underscore(uses(&|s| *s == Source::Disturbance), &dist);
-                quote! { (&self, #x: &[f64; #n], #d: f64, #inter_arg: f64) }
-            }
-            Receiver::Weighting => quote! { (&self, #v0: f64) },
-            Receiver::Params => {
-                let ty = &self.params_ty;
-                quote! { (params: &#ty) }
-            }
-        };
-        let allow = if stmts.len() > 40 {
-            quote! { #[allow(clippy::too_many_lines)] }
-        } else {
-            quote! {}
-        };
-        let ts = quote! {
-            #(#docs)*
-            #allow
-            #[must_use]
-            pub fn #name #sig -> #ret_ty {
-                #(#pre)*
-                #(#stmts)*
-                #value
-            }
-        };
-        (ts, body.ops)
+            .collect()
     }
 }

@@ -5,26 +5,36 @@
 //! and everything a user needs to check it, each documented with the
 //! equation it implements; the `pgdsl::Model` and `pgdsl::Subsystem` impls
 //! connect it to the runtime's domination step and verification harness.
+//!
+//! The items come from templates over a [`Shape`] (names, counts,
+//! documentation) and [`Signature`]s; only the function bodies need the
+//! algebra. The fallback of a rejected declaration fills the same
+//! templates with `unreachable!()` bodies ([`fallback`]), so the two cannot
+//! drift. Every emitted token carries the location of the DSL tokens it
+//! comes from ([`at`]): a type error in generated code points at the line of
+//! the declaration that produced it.
 
 mod body;
+mod cite;
 mod cse;
 mod function;
 mod items;
 mod names;
-mod specs;
+pub mod shape;
+mod signatures;
+mod structs;
+mod traits;
 
-use std::collections::{BTreeSet, HashMap};
+use std::collections::HashMap;
 
-use proc_macro2::{Ident, Literal, TokenStream};
-use quote::{format_ident, quote};
+use proc_macro2::{Group, Literal, Span, TokenStream, TokenTree};
+use quote::format_ident;
 
-use crate::ast::{TermKind, WeightingKind};
-use crate::check::Model;
 use crate::lower::Ir;
 use crate::sym::{Id, Sym};
 use crate::synth::{PhiSyms, Synthesis};
-use body::{Printer, reachable_syms};
-use names::Names;
+pub use shape::Shape;
+use signatures::Signature;
 
 /// Where an emitted function gets a symbol's value from.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -42,28 +52,8 @@ enum Source {
     InterconnectionArg,
     /// The `v0` argument of the φ helpers.
     V0Arg,
-}
-
-/// How a function receives its data.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Receiver {
-    /// `&self, x: &[f64; N]`
-    State,
-    /// `&self, x, u, interconnections, d` — the model's right-hand side.
-    Dynamics,
-    /// `&self, x, d, interconnection`
-    Dissipation,
-    /// `&self, v0: f64`
-    Weighting,
-    /// `params: &Params` (an associated function)
-    Params,
-}
-
-#[derive(Clone, Copy)]
-enum Ret {
-    Scalar,
-    Array,
-    Matrix(usize),
+    /// A number computed at expansion time (`synth::Constant`, by index).
+    Const(usize),
 }
 
 /// The text of `///` doc attributes, joined.
@@ -90,12 +80,69 @@ fn lit(n: usize) -> Literal {
     Literal::usize_unsuffixed(n)
 }
 
-struct FnSpec {
-    name: Ident,
-    docs: Vec<String>,
-    receiver: Receiver,
-    ret: Ret,
-    roots: Vec<Id>,
+/// Call-site hygiene at the location of a DSL token: names resolve as
+/// everywhere in the expansion, diagnostics point at the DSL line.
+pub fn at(span: Span) -> Span {
+    Span::call_site().located_at(span)
+}
+
+/// Gives every token of `ts` the span `span`. `Span::call_site()` alone
+/// covers the whole invocation, which misleads span-based lints (clippy's
+/// `possible_missing_comma` sees a line break between every operand and its
+/// operator), so every generated token gets a single-token location.
+pub fn respan(ts: TokenStream, span: Span) -> TokenStream {
+    ts.into_iter()
+        .map(|tt| match tt {
+            TokenTree::Group(g) => {
+                let mut ng = Group::new(g.delimiter(), respan(g.stream(), span));
+                ng.set_span(span);
+                TokenTree::Group(ng)
+            }
+            mut other => {
+                other.set_span(span);
+                other
+            }
+        })
+        .collect()
+}
+
+/// One function to emit: its signature, its expressions, and the names
+/// the recursion gives to the nodes it computes on the way.
+pub struct Function {
+    sig: Signature,
+    pub roots: Vec<Id>,
+    named: HashMap<Id, String>,
+}
+
+impl Function {
+    /// The function after sharing (`crate::share`): its new roots, the names
+    /// carried from the old nodes to the new.
+    pub fn reroot(&mut self, roots: Vec<Id>, renamed: &HashMap<Id, Id>) {
+        self.roots = roots;
+        self.named = self
+            .named
+            .drain()
+            .map(|(id, name)| (renamed.get(&id).copied().unwrap_or(id), name))
+            .collect();
+    }
+}
+
+/// The functions of the model, each with its expressions.
+pub fn functions(shape: &Shape, ir: &Ir, syn: &Synthesis) -> Vec<Function> {
+    let states: Vec<String> = shape.states().map(|s| s.to_string()).collect();
+    let inters: Vec<String> = shape.interconnections.iter().map(|s| s.to_string()).collect();
+    let mut named = HashMap::new();
+    for (id, name) in syn.names(&states, &inters) {
+        named.entry(id).or_insert(name);
+    }
+    signatures::signatures(shape)
+        .into_iter()
+        .map(|sig| Function {
+            roots: signatures::roots(sig.kind, ir, syn),
+            sig,
+            named: named.clone(),
+        })
+        .collect()
 }
 
 pub struct Emitted {
@@ -105,17 +152,53 @@ pub struct Emitted {
     pub ops: Vec<(String, usize)>,
 }
 
-struct Ctx<'a> {
-    model: &'a Model,
-    ir: &'a mut Ir,
-    syn: &'a Synthesis,
-    sources: HashMap<Sym, Source>,
-    named: HashMap<Id, String>,
-    user_names: Vec<String>,
-    params_ty: Ident,
+/// The items of the model: its functions printed, in the item templates.
+pub fn emit(shape: &Shape, ir: &Ir, syn: &Synthesis, functions: &[Function]) -> Emitted {
+    let ctx = Ctx {
+        shape,
+        ir,
+        syn,
+        sources: sources(ir, syn),
+        user_names: user_names(shape),
+        params_ty: format_ident!("{}Params", shape.name),
+    };
+    let mut fns = Vec::new();
+    let mut ops = Vec::new();
+    for f in functions {
+        let (ts, count) = ctx.function(f);
+        fns.push(ts);
+        ops.push((f.sig.name.to_string(), count));
+    }
+    let total = ops.iter().map(|(_, c)| c).sum();
+    Emitted {
+        items: items::items(shape, &fns, total),
+        ops,
+    }
 }
 
-pub fn emit(model: &Model, ir: &mut Ir, syn: &Synthesis) -> Emitted {
+/// The fallback of a rejected declaration: every item of the expansion,
+/// from the same templates, with `unreachable!()` function bodies.
+pub fn fallback(shape: &Shape) -> TokenStream {
+    let fns: Vec<TokenStream> = signatures::signatures(shape)
+        .iter()
+        .map(|sig| function::stub(shape, sig))
+        .collect();
+    items::items(shape, &fns, 0)
+}
+
+/// What the function bodies read: the shape, the IR, the synthesis, and
+/// where each symbol's value comes from.
+struct Ctx<'a> {
+    shape: &'a Shape,
+    ir: &'a Ir,
+    syn: &'a Synthesis,
+    sources: HashMap<Sym, Source>,
+    user_names: Vec<String>,
+    params_ty: proc_macro2::Ident,
+}
+
+/// Every symbol of the IR and the synthesis, by where its value comes from.
+fn sources(ir: &Ir, syn: &Synthesis) -> HashMap<Sym, Source> {
     let mut sources = HashMap::new();
     for (i, &s) in ir.syms.states.iter().enumerate() {
         sources.insert(s, Source::State(i));
@@ -153,35 +236,20 @@ pub fn emit(model: &Model, ir: &mut Ir, syn: &Synthesis) -> Emitted {
     }
     sources.insert(d.interconnection_arg, Source::InterconnectionArg);
     sources.insert(d.v0_arg, Source::V0Arg);
-
-    let states: Vec<String> = model
-        .z
-        .iter()
-        .chain(&model.chain)
-        .map(|s| s.to_string())
-        .collect();
-    let inters: Vec<String> = model.interconnections.iter().map(|s| s.to_string()).collect();
-    let mut named = HashMap::new();
-    for (id, name) in syn.names(&states, &inters) {
-        named.entry(id).or_insert(name);
+    for (i, c) in syn.constants.iter().enumerate() {
+        sources.insert(c.sym, Source::Const(i));
     }
-    let mut user_names: Vec<String> = model.roles.keys().cloned().collect();
-    user_names.push(model.name.to_string());
-    let params_ty = format_ident!("{}Params", model.name);
-    let mut ctx = Ctx {
-        model,
-        ir,
-        syn,
-        sources,
-        named,
-        user_names,
-        params_ty,
-    };
-    ctx.items()
+    sources
 }
 
-impl Ctx<'_> {
-    fn n(&self) -> usize {
-        self.ir.kappa + self.ir.r
-    }
+/// The user's names, which no generated local may shadow.
+fn user_names(shape: &Shape) -> Vec<String> {
+    let mut names: Vec<String> = shape.params.iter().map(|p| p.name.to_string()).collect();
+    names.extend(shape.states().map(|s| s.to_string()));
+    names.push(shape.input.to_string());
+    names.extend(shape.disturbance.iter().map(|d| d.to_string()));
+    names.extend(shape.interconnections.iter().map(|s| s.to_string()));
+    names.extend(shape.coefficients.iter().map(|c| c.to_string()));
+    names.push(shape.name.to_string());
+    names
 }

@@ -12,6 +12,7 @@ backstepping! {
     /// Excitation loop of one generator, eq. (33):
     /// `δ' = ω`, `ω' = −D/(2H) ω − ω0/(2H) ΔP_e + d`, `ΔP_e' = (v_f − ΔP_e)/T'd0 + γ`,
     /// `|γ| ≤ Σ_j (γ_1j |sin(δ_j − δ_j0)| + γ_2j |ω_j|)` (34).
+    #[paper(excitation)]
     pub system Excitation {
         params {
             /// Inertia constant H (s).

@@ -10,6 +10,7 @@ backstepping! {
     /// `ΔP_m' = −ΔP_m/T_m + (K_m/T_m) ΔX_e`,
     /// `ΔX_e' = −K_e/(T_e R ω0) ω − ΔX_e/T_e + u/T_e`,
     /// with `g = P_e − P_m0` bounded by `|g| ≤ Σ_j g_j |sin(δ_j − δ_j0)|` (64).
+    #[paper(steam_valve)]
     pub system SteamValve {
         params {
             /// Inertia constant H (s).
