@@ -11,7 +11,7 @@ pub(super) fn trait_impls(shape: &Shape) -> TokenStream {
     let name = &shape.name;
     let params_ty = format_ident!("{}Params", name);
     let bounds_ty = format_ident!("{}Bounds", name);
-    let (r, r1) = (lit(shape.r()), lit(shape.r() + 1));
+    let (n, r, r1) = (lit(shape.n()), lit(shape.r()), lit(shape.r() + 1));
     let xi_arms = (1..=shape.r()).map(|m| {
         let f = format_ident!("xi_star_{}", m);
         let m = lit(m);
@@ -55,7 +55,7 @@ pub(super) fn trait_impls(shape: &Shape) -> TokenStream {
                     #name::control(self, ::pgdsl::__private::state(x))
                 }
                 fn virtual_control(&self, m: usize, x: &[f64]) -> f64 {
-                    let x = ::pgdsl::__private::state(x);
+                    let x: &[f64; #n] = ::pgdsl::__private::state(x);
                     match m {
                         #(#xi_arms)*
                         #r1 => #name::control(self, x),
@@ -63,7 +63,7 @@ pub(super) fn trait_impls(shape: &Shape) -> TokenStream {
                     }
                 }
                 fn virtual_control_gradient(&self, m: usize, x: &[f64]) -> Vec<f64> {
-                    let x = ::pgdsl::__private::state(x);
+                    let x: &[f64; #n] = ::pgdsl::__private::state(x);
                     match m {
                         #(#grad_arms)*
                         _ => panic!("virtual control gradient index {m} outside 1..={}", #r),

@@ -113,12 +113,28 @@ impl Synthesis {
         if matches!(self.design.phi, PhiSyms::Sin { .. }) {
             out.push((self.phi_p, "phi_p".to_owned()));
         }
+        for &(k, id) in &self.phi_calls {
+            out.push((id, format!("phi_{}", "p".repeat(k as usize))));
+        }
         let r = self.steps.len() - 1;
         for (i, st) in self.steps[..r].iter().enumerate() {
             let m = i + 1;
             out.push((st.xi_star, format!("xi_star_{m}")));
             out.extend(st.xi_tilde.map(|t| (t, format!("xi_tilde_{m}"))));
             out.extend(st.theta.map(|t| (t, format!("theta_{m}"))));
+        }
+        for (i, &p) in self.pz.iter().enumerate() {
+            out.push((p, format!("pz_{}", i + 1)));
+        }
+        for (i, st) in self.steps[..r].iter().enumerate() {
+            let m = i + 1;
+            for (j, &g) in st.grad.iter().enumerate() {
+                out.push((g, format!("dxi_star_{m}_d{}", states[j])));
+            }
+            out.extend(st.kappa_d.map(|k| (k, format!("kappa_d_{m}"))));
+            for (s, &k) in st.kappa_s.iter().enumerate() {
+                out.push((k, format!("kappa_{m}_{}", interconnections[s])));
+            }
         }
         out
     }
