@@ -244,7 +244,7 @@ fn rebuild(
         return n;
     }
     let new = if let Some(list) = lists.get(&id) {
-        let mut children: Vec<Id> = list.constant.into_iter().collect();
+        let mut children = Vec::new();
         for &(c, item) in &list.items {
             let x = item_id(arena, item, lists, pairs, memo, pair_ids);
             children.push(match list.op {
@@ -252,7 +252,16 @@ fn rebuild(
                 Op::Product => x,
             });
         }
-        nary(arena, list.op, children)
+        match (list.op, list.constant) {
+            (Op::Product, Some(k)) => {
+                let k = arena.as_num(k).expect("a product's constant is a number");
+                fold_scaled_factors(arena, k, children)
+            }
+            (op, constant) => {
+                children.splice(0..0, constant);
+                nary(arena, op, children)
+            }
+        }
     } else {
         match arena.node(id).clone() {
             Node::Num(_) | Node::Pi | Node::Sym(_) => id,
@@ -344,21 +353,66 @@ fn item_id(
     }
 }
 
-/// `c·x` as a raw product (`x` itself when `c = 1`).
+/// `c · Π factors`, where a factor that became `c'·t` (a sum whose terms
+/// all shared one pair, `2a + 2b = 2·(a + b)`) gives its `c'` to the
+/// coefficient: `½ · h · (2·t) = h · t`. Only where there is a coefficient
+/// (a product's constant, a sum term's scale): there the fold is exact and
+/// saves a multiplication; elsewhere `c'·t` may be shared, and stays one node.
+fn fold_scaled_factors(arena: &mut Arena, c: Rational, factors: Vec<Id>) -> Id {
+    let mut coef = c;
+    let mut out = Vec::new();
+    for f in factors {
+        if let Node::Mul(fs) = arena.node(f).clone()
+            && let Some(c) = arena.as_num(fs[0])
+            && let Ok(folded) = coef.mul(c)
+        {
+            coef = folded;
+            out.extend(fs[1..].iter().copied());
+        } else {
+            out.push(f);
+        }
+    }
+    let mut out = merge_repeated(arena, out);
+    if !coef.is_one() {
+        let k = arena.num(coef);
+        out.insert(0, k);
+    }
+    nary(arena, Op::Product, out)
+}
+
+/// `a · b · a = a² · b`: a factor spliced in by the fold may repeat one
+/// already there.
+fn merge_repeated(arena: &mut Arena, factors: Vec<Id>) -> Vec<Id> {
+    let mut counts: Vec<(Id, i128)> = Vec::new();
+    for f in factors {
+        match counts.iter_mut().find(|(g, _)| *g == f) {
+            Some((_, n)) => *n += 1,
+            None => counts.push((f, 1)),
+        }
+    }
+    counts
+        .into_iter()
+        .map(|(f, n)| {
+            if n == 1 {
+                f
+            } else {
+                arena.raw(Node::Pow(f, Rational::int(n)))
+            }
+        })
+        .collect()
+}
+
+/// `c·x` as a raw product (`x` itself when `c = 1`), products kept flat:
+/// `c·(a·b)` is the product `c·a·b`.
 fn scaled(arena: &mut Arena, c: Rational, x: Id) -> Id {
     if c.is_one() {
         return x;
     }
-    let k = arena.num(c);
-    match arena.node(x).clone() {
-        // Keep products flat: `c·(a·b)` is the product `c·a·b`.
-        Node::Mul(fs) if !matches!(arena.node(fs[0]), Node::Num(_)) => {
-            let mut v = vec![k];
-            v.extend(fs.iter());
-            arena.raw(Node::Mul(v.into_boxed_slice()))
-        }
-        _ => arena.raw(Node::Mul(vec![k, x].into_boxed_slice())),
-    }
+    let factors = match arena.node(x).clone() {
+        Node::Mul(fs) if !matches!(arena.node(fs[0]), Node::Num(_)) => fs.to_vec(),
+        _ => vec![x],
+    };
+    fold_scaled_factors(arena, c, factors)
 }
 
 fn nary(arena: &mut Arena, op: Op, children: Vec<Id>) -> Id {
