@@ -9,6 +9,9 @@ impl Arena {
     /// - `a · (b · c) = a · b · c` (flattened);
     /// - `1 · a = a`, `0 · a = 0`, constants folded into one leading factor;
     /// - `aᵖ · aᵠ = aᵖ⁺ᵠ` (like bases combined; `a⁰ = 1` dropped);
+    /// - `a · (b/a + c) = b + a·c`: a sum factor whose terms cancel a factor
+    ///   of the rest of the product is distributed over those terms only
+    ///   (see [`Arena::cancel_into_sum`]);
     /// - factors sorted by id.
     ///
     /// Combining powers is valid wherever both sides are defined, which is
@@ -68,6 +71,9 @@ impl Arena {
         if coef.is_zero() {
             return self.zero();
         }
+        if !spliced && let Some(id) = self.cancel_into_sum(coef, &out) {
+            return id;
+        }
         if spliced {
             let k = self.num(coef);
             out.push(k);
@@ -82,5 +88,70 @@ impl Arena {
             1 => out[0],
             _ => self.intern(Node::Mul(out.into_boxed_slice())),
         }
+    }
+
+    /// `k · Π others · (t₁ + … + t_n)` where some terms `t_i` contain the
+    /// reciprocal of a factor of `others` (or the factor, of a reciprocal):
+    /// `Σ_cancelling k·others·t_i + k·others·(Σ_rest t_j)`. Only the
+    /// cancelling terms are multiplied out: `t_d0 · (p_e/t_d0 + c) = p_e + t_d0·c`
+    /// saves the division and keeps the rest of the sum one factor.
+    fn cancel_into_sum(&mut self, coef: Rational, factors: &[Id]) -> Option<Id> {
+        if factors.len() < 2 {
+            return None;
+        }
+        for (i, &f) in factors.iter().enumerate() {
+            let Node::Add(terms) = self.node(f).clone() else {
+                continue;
+            };
+            let others: Vec<Id> = factors
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, &g)| g)
+                .collect();
+            let outer = self.exponents(&others);
+            let (cancelling, rest): (Vec<Id>, Vec<Id>) = terms.iter().partition(|&&t| {
+                self.exponents(&[t]).iter().any(|(b, e)| {
+                    outer
+                        .iter()
+                        .any(|(ob, oe)| ob == b && oe.add(*e).is_ok_and(|s| s.is_zero()))
+                })
+            });
+            if cancelling.is_empty() {
+                continue;
+            }
+            let k = self.num(coef);
+            let mut outer_factors = others.clone();
+            outer_factors.push(k);
+            let mut sum: Vec<Id> = cancelling
+                .into_iter()
+                .map(|t| {
+                    let mut fs = outer_factors.clone();
+                    fs.push(t);
+                    self.mul(fs)
+                })
+                .collect();
+            if !rest.is_empty() {
+                let rest = self.add(rest);
+                outer_factors.push(rest);
+                sum.push(self.mul(outer_factors));
+            }
+            return Some(self.add(sum));
+        }
+        None
+    }
+
+    /// A product's factors as `(base, exponent)` (numbers left out).
+    fn exponents(&self, factors: &[Id]) -> Vec<(Id, Rational)> {
+        let mut out = Vec::new();
+        for &f in factors {
+            match self.node(f) {
+                Node::Num(_) => {}
+                Node::Mul(fs) => out.extend(self.exponents(&fs.clone())),
+                Node::Pow(b, e) => out.push((*b, *e)),
+                _ => out.push((f, Rational::ONE)),
+            }
+        }
+        out
     }
 }

@@ -91,6 +91,32 @@ fn canonical_forms() {
             let sq = a.powi(v.x, 2);
             (a.mul(vec![r, r, v.x]), a.mul2(sq, v.y))
         }),
+        ("a · (b/a) = b", |a, v| {
+            let b_a = a.div(v.y, v.x);
+            (a.mul2(v.x, b_a), v.y)
+        }),
+        ("a · (b/a + c) = b + a c", |a, v| {
+            let b_a = a.div(v.y, v.x);
+            let s = a.add2(b_a, v.z);
+            let ac = a.mul2(v.x, v.z);
+            (a.mul2(v.x, s), a.add2(v.y, ac))
+        }),
+        ("(a/b) · (b/a + c) = 1 + a c / b", |a, v| {
+            let a_b = a.div(v.x, v.y);
+            let b_a = a.div(v.y, v.x);
+            let s = a.add2(b_a, v.z);
+            let one = a.one();
+            let acb = a.mul2(a_b, v.z);
+            (a.mul2(a_b, s), a.add2(one, acb))
+        }),
+        ("a⁻¹ · (2a + c) = 2 + c/a", |a, v| {
+            let inv = a.powi(v.x, -1);
+            let two_a = a.scale(q(2, 1), v.x);
+            let s = a.add2(two_a, v.z);
+            let two = a.int(2);
+            let ca = a.mul2(v.z, inv);
+            (a.mul2(inv, s), a.add2(two, ca))
+        }),
         ("sin 0 = 0", |a, _| {
             let z = a.zero();
             (a.sin(z), a.zero())
@@ -305,4 +331,14 @@ fn children_precede_parents() {
             assert!(c < id, "child {c:?} of {id:?}");
         }
     }
+}
+
+/// The cancellation rule distributes only where a term cancels:
+/// `a · (b + c)` stays one product.
+#[test]
+fn products_with_sums_stay_factored_without_cancellation() {
+    let (mut a, v) = setup();
+    let s = a.add2(v.y, v.z);
+    let p = a.mul2(v.x, s);
+    assert!(matches!(a.node(p), Node::Mul(_)));
 }
