@@ -1,4 +1,5 @@
-//! Numerical evaluation (for checks and tests; the product evaluates the
+//! Numerical evaluation: the expansion folds constant expressions with it
+//! (`synth::Constant`), tests check identities with it (the product evaluates the
 //! emitted Rust).
 
 use std::collections::HashMap;

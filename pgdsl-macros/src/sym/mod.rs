@@ -19,7 +19,6 @@ mod add;
 mod diff;
 #[cfg(test)]
 mod display;
-#[cfg(test)]
 mod eval;
 mod func;
 mod mul;

@@ -56,7 +56,15 @@ pub(super) fn helpers(ir: &mut Ir, design: &DesignSyms, rec: &Recursion, cert: &
     let inv = a.pow(x_arg, Rational::MINUS_ONE);
     let pi = a.pi();
     let pi2 = a.powi(pi, 2);
-    let knee = a.scale(Rational::new(1, 4).expect("1/4"), pi2);
+    let knee_exact = a.scale(Rational::new(1, 4).expect("1/4"), pi2);
+    let mut constants = Vec::new();
+    let knee = constant(
+        a,
+        &mut constants,
+        "KNEE",
+        knee_exact,
+        "π²/4 = (π/2)²: the knee of ϖ in x = η² = V0/λmax (the series below, 1/x above), in f64.".into(),
+    );
     let f_of_x = a.select(Cmp::Le, x_arg, knee, series, inv);
     // φ'(V0) = l + K F(V0/λmax)   (90)
     let kf = a.mul2(k_v, f_of_x);
@@ -74,7 +82,12 @@ pub(super) fn helpers(ir: &mut Ir, design: &DesignSyms, rec: &Recursion, cert: &
             // π²/4, then G(π²/4) + ln(4x/π²).
             let gs = g_series();
             let g_low = a.poly(x_arg, &gs);
-            let g_at = a.poly(knee, &gs);
+            let g_at_exact = a.poly(knee_exact, &gs);
+            let doc = format!(
+                "G(π²/4) = Cin(π): the {}-term series of G summed at the knee when the macro expanded (in f64, as a call would).",
+                gs.len()
+            );
+            let g_at = constant(a, &mut constants, "G_KNEE", g_at_exact, doc);
             let ratio = a.div(x_arg, knee);
             let lg = a.func(Func::Ln, ratio);
             let g_high = a.add2(g_at, lg);
@@ -90,8 +103,24 @@ pub(super) fn helpers(ir: &mut Ir, design: &DesignSyms, rec: &Recursion, cert: &
     Helpers {
         helpers,
         calls: calls.into_iter().filter(|&(k, _)| k >= 2).collect(),
-        constants: Vec::new(),
+        constants,
     }
+}
+
+/// A symbol standing for the constant expression `exact`, whose value the
+/// expansion computes once (in f64, in the order a call would) instead of
+/// every call evaluating it.
+fn constant(a: &mut Arena, out: &mut Vec<Constant>, name: &'static str, exact: Id, doc: String) -> Id {
+    let no_symbols = |s| panic!("constant expression reads symbol {s:?}");
+    let value = a.eval(exact, &no_symbols);
+    let sym = a.symbol(name);
+    out.push(Constant {
+        sym,
+        name,
+        value,
+        doc,
+    });
+    a.var(sym)
 }
 
 /// `F(x) = Σ_{k≥0} (−1)^k 2^{2k+1} x^k / (2k+2)!`, by the exact recurrence
