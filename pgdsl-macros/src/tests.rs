@@ -153,22 +153,59 @@ fn print_growth(title: &str, rows: &[(usize, usize, f64)]) {
     }
 }
 
-/// Emitted operations for chain lengths r = 1..6: polynomial for the family
-/// whose nonlinearity does not propagate through the recursion (linear lags,
-/// linear bound): the growth ratio falls toward 1. For a sin-type bound the
-/// weighting φ'(V0) is nonlinear, no derivative collapses, and the program
-/// grows by a roughly constant factor per step (printed, not asserted: it is
-/// the structure of backstepping, not a defect the engine could remove).
+/// Emitted operations (all functions, `control`) of the growth family for
+/// r = 1..6: linear lags with a linear bound, then with a sin-type bound.
+/// The expansion is deterministic, so these are exact; a change of the
+/// synthesis or of the simplifier shows here as a reviewed diff.
+const LINEAR_OPS: [(usize, usize); 6] = [
+    (311, 88),
+    (871, 194),
+    (1764, 327),
+    (3004, 489),
+    (4747, 699),
+    (7015, 934),
+];
+const SIN_OPS: [(usize, usize); 5] = [(528, 110), (1537, 320), (4408, 929), (12590, 2644), (34608, 7085)];
+
+/// Emitted operations for chain lengths r = 1..6, pinned, with the shape of
+/// their growth asserted. For the family whose nonlinearity does not
+/// propagate through the recursion (linear lags, linear bound, linear φ) the
+/// growth is polynomial: the ratio of successive counts falls, and the local
+/// exponent `ln(ops_{r+1}/ops_r) / ln((r+1)/r)` at r = 6 stays below 2.5 (about
+/// quadratic: each step differentiates the previous virtual control once).
+/// For a sin-type bound φ'(V0) is nonlinear, no derivative collapses, and
+/// the program grows by a roughly constant factor per step, between 2.5 and
+/// 3.2 — the structure of backstepping, not a defect the engine could remove.
 /// `cargo test --release -p pgdsl-macros growth -- --nocapture` prints the
-/// tables; `GROWTH_MAX_R=10` extends them.
+/// tables; `GROWTH_MAX_R=10` extends them (the pins cover r ≤ 6).
 #[test]
 fn growth_is_polynomial_for_linear_chains() {
     let max_r: usize = std::env::var("GROWTH_MAX_R")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(6);
+        .unwrap_or(6)
+        .max(3);
     let linear = growth_table(max_r, false, false);
     print_growth("linear lags, linear bound (linear φ)", &linear);
+    let sin = growth_table(max_r.min(5), false, true);
+    print_growth("linear lags, sin-type bound (nonlinear φ)", &sin);
+
+    let counts = |rows: &[(usize, usize, f64)]| -> Vec<(usize, usize)> {
+        rows.iter().map(|&(t, c, _)| (t, c)).collect()
+    };
+    let pinned = LINEAR_OPS.len().min(max_r);
+    assert_eq!(
+        counts(&linear)[..pinned],
+        LINEAR_OPS[..pinned],
+        "op counts of the linear family (pinned)"
+    );
+    let pinned = SIN_OPS.len().min(max_r);
+    assert_eq!(
+        counts(&sin)[..pinned],
+        SIN_OPS[..pinned],
+        "op counts of the sin family (pinned)"
+    );
+
     let ratios: Vec<f64> = linear.windows(2).map(|w| w[1].0 as f64 / w[0].0 as f64).collect();
     for w in ratios.windows(2) {
         assert!(
@@ -176,16 +213,32 @@ fn growth_is_polynomial_for_linear_chains() {
             "the growth ratio must fall (polynomial growth): {ratios:?}"
         );
     }
-    // Local exponent ln(ratio)/ln((r+1)/r) well below that of r^4.
     let r = (max_r - 1) as f64;
     let exponent = ratios[ratios.len() - 1].ln() / ((r + 1.0) / r).ln();
-    assert!(exponent < 4.0, "local exponent {exponent:.2} at r = {max_r}");
     println!("local exponent at r = {max_r}: {exponent:.2}");
-    let sin = growth_table(max_r.min(5), false, true);
-    print_growth("linear lags, sin-type bound (nonlinear φ)", &sin);
+    assert!(exponent < 2.5, "local exponent {exponent:.2} at r = {max_r}");
+
+    let sin_ratios: Vec<f64> = sin.windows(2).map(|w| w[1].0 as f64 / w[0].0 as f64).collect();
+    assert!(
+        sin_ratios.iter().all(|q| (2.5..3.2).contains(q)),
+        "the sin family grows by a factor in [2.5, 3.2) per step: {sin_ratios:?}"
+    );
 }
 
-/// Expansion time and emitted operations of every model in `systems`:
+/// Emitted operations (all functions, `control`) of every model in
+/// `systems`, pinned: exact, since the expansion is deterministic.
+const MODEL_OPS: &[(&str, usize, usize)] = &[
+    ("Excitation", 261, 74),
+    ("ReheatSteamValve", 4439, 955),
+    ("SteamValve", 1592, 342),
+    ("ChainR1", 352, 64),
+    ("ChainR2", 484, 124),
+    ("ChainR3", 1892, 355),
+    ("ChainR4", 29093, 6889),
+];
+
+/// Expansion time and emitted operations of every model in `systems`, the
+/// operations checked against [`MODEL_OPS`]:
 /// `cargo test --release -p pgdsl-macros model_expansion -- --nocapture`.
 #[test]
 fn model_expansion_report() {
@@ -205,6 +258,15 @@ fn model_expansion_report() {
         assert!(
             !out.to_string().contains("compile_error"),
             "{name} expands without errors"
+        );
+        let pinned = MODEL_OPS
+            .iter()
+            .find(|(n, ..)| *n == name)
+            .map(|&(_, t, c)| (t, c));
+        assert_eq!(
+            pinned,
+            Some((total, control)),
+            "op counts of {name} (pinned in MODEL_OPS)"
         );
         println!(
             "{name} | {} | {} | {total} | {control} | {:.1} ms",
