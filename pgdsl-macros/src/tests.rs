@@ -276,3 +276,171 @@ fn model_expansion_report() {
         );
     }
 }
+
+/// Every token of the expansion, flattened, with the line of its span.
+fn token_lines(ts: TokenStream) -> Vec<(String, usize)> {
+    let mut out = Vec::new();
+    for tt in ts {
+        match tt {
+            proc_macro2::TokenTree::Group(g) => {
+                out.push((g.delimiter_string(), g.span().start().line));
+                out.extend(token_lines(g.stream()));
+            }
+            other => out.push((other.to_string(), other.span().start().line)),
+        }
+    }
+    out
+}
+
+trait DelimiterString {
+    fn delimiter_string(&self) -> String;
+}
+
+impl DelimiterString for proc_macro2::Group {
+    fn delimiter_string(&self) -> String {
+        format!("{:?}", self.delimiter())
+    }
+}
+
+/// The line of the model file `file` that contains `needle`.
+fn line_of(file: &str, needle: &str) -> usize {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../systems/src/models")
+        .join(file);
+    let text = std::fs::read_to_string(path).expect("a model file");
+    1 + text
+        .lines()
+        .position(|l| l.contains(needle))
+        .unwrap_or_else(|| panic!("`{needle}` in {file}"))
+}
+
+/// The tokens of the first `fn name` of the expansion, up to the next item
+/// (its docs or its `fn`).
+fn function_tokens<'a>(tokens: &'a [(String, usize)], name: &str) -> &'a [(String, usize)] {
+    let start = tokens
+        .windows(2)
+        .position(|w| w[0].0 == "fn" && w[1].0 == name)
+        .unwrap_or_else(|| panic!("fn {name}"));
+    let len = tokens[start + 1..]
+        .iter()
+        .position(|(t, _)| t == "fn" || t == "#")
+        .unwrap_or(tokens.len() - start - 1);
+    &tokens[start..start + 1 + len]
+}
+
+/// Emitted tokens carry the location of the DSL tokens they come from, so a
+/// type error in generated code points at the declaration's line: `control`
+/// at `input v_f;`, each row of `dynamics` at its equation, each parameter
+/// field at the parameter, the virtual control at its chain state.
+#[test]
+fn emitted_tokens_point_at_their_dsl_lines() {
+    let tokens = token_lines(expand(model("Excitation")));
+    let file = "excitation.rs";
+    let control = function_tokens(&tokens, "control");
+    assert!(
+        control.iter().all(|&(_, l)| l == line_of(file, "input v_f;")),
+        "{control:?}"
+    );
+    let xi = function_tokens(&tokens, "xi_star_1");
+    assert!(
+        xi.iter().all(|&(_, l)| l == line_of(file, "chain = [p_e];")),
+        "{xi:?}"
+    );
+    let dynamics: std::collections::BTreeSet<usize> = function_tokens(&tokens, "dynamics")
+        .iter()
+        .map(|&(_, l)| l)
+        .collect();
+    for eq in ["d/dt delta", "d/dt omega", "d/dt p_e"] {
+        assert!(
+            dynamics.contains(&line_of(file, eq)),
+            "a row of `dynamics` at `{eq}`: {dynamics:?}"
+        );
+    }
+    let field = tokens
+        .windows(3)
+        .find(|w| w[0].0 == "pub" && w[1].0 == "t_d0" && w[2].0 == ":")
+        .expect("the field t_d0");
+    assert_eq!(field[1].1, line_of(file, "t_d0,"));
+    // And nothing at the call site (line 0 outside a compiler): every token
+    // has a location of its own.
+    assert!(
+        tokens.iter().all(|&(_, l)| l > 0),
+        "a token without a DSL location"
+    );
+}
+
+/// The API of an expansion: every struct with its fields, and every item of
+/// every impl with its signature (argument names left out: unused ones are
+/// spelled `_x`).
+fn api(expansion: TokenStream) -> Vec<String> {
+    use quote::ToTokens;
+    let file: syn::File = syn::parse2(expansion).expect("the expansion parses");
+    let mut out = Vec::new();
+    for item in &file.items {
+        match item {
+            syn::Item::Struct(s) => {
+                let fields: Vec<String> = s.fields.iter().map(|f| f.to_token_stream().to_string()).collect();
+                out.push(format!("struct {} {{ {} }}", s.ident, fields.join(", ")));
+            }
+            syn::Item::Impl(i) => {
+                let of = i.trait_.as_ref().map(|(p, _)| p.to_token_stream().to_string());
+                for it in &i.items {
+                    let sig = match it {
+                        syn::ImplItem::Fn(f) => {
+                            let args: Vec<String> = f
+                                .sig
+                                .inputs
+                                .iter()
+                                .map(|a| match a {
+                                    syn::FnArg::Receiver(r) => r.to_token_stream().to_string(),
+                                    syn::FnArg::Typed(t) => t.ty.to_token_stream().to_string(),
+                                })
+                                .collect();
+                            format!(
+                                "fn {}({}) {}",
+                                f.sig.ident,
+                                args.join(", "),
+                                f.sig.output.to_token_stream()
+                            )
+                        }
+                        syn::ImplItem::Const(c) => format!("const {}: {}", c.ident, c.ty.to_token_stream()),
+                        syn::ImplItem::Type(t) => format!("type {} = {}", t.ident, t.ty.to_token_stream()),
+                        other => other.to_token_stream().to_string(),
+                    };
+                    out.push(format!("{of:?}: {sig}"));
+                }
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The fallback of a rejected declaration has exactly the API of the
+/// expansion of the accepted one: same items, same signatures (its shape is
+/// read off the syntax tree, the templates are the same).
+#[test]
+fn fallback_has_the_api_of_the_expansion() {
+    for name in ["Excitation", "SteamValve", "ChainR1", "ChainR2"] {
+        let good = model(name);
+        // One rejected equation: the first equation also uses an undeclared symbol.
+        let bad_text = good
+            .to_string()
+            .replacen(";", "; d / dt undeclared_state = 0;", 1);
+        let bad: TokenStream = bad_text.parse().expect("lexes");
+        let bad_out = expand(bad);
+        let bad_str = bad_out.to_string();
+        assert!(
+            bad_str.contains("compile_error"),
+            "{name}: the broken declaration is rejected"
+        );
+        let bad_items: TokenStream = bad_out
+            .into_iter()
+            .skip_while(|t| t.to_string() != "compile_error")
+            .skip(3)
+            .collect();
+        let api_good = api(expand(good));
+        assert!(api_good.len() > 30, "{name}: {api_good:?}");
+        assert_eq!(api_good, api(bad_items), "{name}: the fallback's API");
+    }
+}
