@@ -56,7 +56,21 @@ struct List {
 /// The roots rewritten with shared pairs, and the map from old to new nodes
 /// (so that names given to old nodes carry over).
 pub fn share(arena: &mut Arena, roots: &[Id]) -> (Vec<Id>, HashMap<Id, Id>) {
-    // Reachable sums and products, children first.
+    let (mut lists, cheap) = operand_lists(arena, roots);
+    let pairs = extract_pairs(&mut lists, &cheap);
+    // Rebuild, bottom-up, with the extracted pairs as nodes of their own.
+    let mut memo: HashMap<Id, Id> = HashMap::new();
+    let mut pair_ids: Vec<Option<Id>> = vec![None; pairs.len()];
+    let new_roots = roots
+        .iter()
+        .map(|&r| rebuild(arena, r, &lists, &pairs, &mut memo, &mut pair_ids))
+        .collect();
+    (new_roots, memo)
+}
+
+/// The operand list of every sum and product reachable from `roots`, and
+/// the cheap operands (symbols, powers of symbols) that products do not pair.
+fn operand_lists(arena: &mut Arena, roots: &[Id]) -> (BTreeMap<Id, List>, HashSet<Id>) {
     let mut seen = HashSet::new();
     let mut stack = roots.to_vec();
     let mut nary = BTreeSet::new();
@@ -83,11 +97,17 @@ pub fn share(arena: &mut Arena, roots: &[Id]) -> (Vec<Id>, HashMap<Id, Id>) {
             _ => false,
         })
         .collect();
+    (lists, cheap)
+}
 
+/// The greedy extraction: while some pair occurs in two lists or more, the
+/// most frequent (ties by key) becomes an operand of its own in every list
+/// that has it.
+fn extract_pairs(lists: &mut BTreeMap<Id, List>, cheap: &HashSet<Id>) -> Vec<Pair> {
     // Pair occurrences: key → lists containing it.
     let mut occurs: HashMap<Key, BTreeSet<Id>> = HashMap::new();
-    for (&lid, list) in &lists {
-        for key in pairs_of(list, &cheap) {
+    for (&lid, list) in lists.iter() {
+        for key in pairs_of(list, cheap) {
             occurs.entry(key).or_default().insert(lid);
         }
     }
@@ -97,7 +117,6 @@ pub fn share(arena: &mut Arena, roots: &[Id]) -> (Vec<Id>, HashMap<Id, Id>) {
         .map(|(k, ls)| (Reverse(ls.len()), *k))
         .collect();
     let mut pairs: Vec<Pair> = Vec::new();
-
     while let Some((Reverse(count), key)) = queue.pop_first() {
         let current = occurs.get(&key).map_or(0, BTreeSet::len);
         if current != count {
@@ -114,57 +133,63 @@ pub fn share(arena: &mut Arena, roots: &[Id]) -> (Vec<Id>, HashMap<Id, Id>) {
         let affected: Vec<Id> = occurs[&key].iter().copied().collect();
         for lid in affected {
             let list = lists.get_mut(&lid).expect("listed");
-            let Some(&(ca, _)) = list.items.iter().find(|(_, it)| *it == a) else {
-                continue;
-            };
-            // Only the pairs that involve `a` or `b` change: they go, pairs with `p` come.
-            let (gone, others): (Vec<Operand>, Vec<Operand>) =
-                list.items.iter().partition(|(_, it)| *it == a || *it == b);
-            let mut removed: Vec<Key> = Vec::new();
-            for &x in &gone {
-                for &y in others.iter().chain(gone.iter().filter(|g| g.1 > x.1)) {
-                    if let Some(k) = key_of(list.op, x, y, &cheap) {
-                        removed.push(k);
-                    }
-                }
-            }
-            let merged = (ca, p);
-            let added: Vec<Key> = others
-                .iter()
-                .filter_map(|&y| key_of(list.op, merged, y, &cheap))
-                .collect();
-            let mut items = others;
-            items.push(merged);
-            list.items = items;
-            for k in removed {
-                if let Some(set) = occurs.get_mut(&k) {
-                    set.remove(&lid);
-                    let n = set.len();
-                    if n >= 2 {
-                        queue.insert((Reverse(n), k));
-                    }
-                }
-            }
-            for k in added {
-                let set = occurs.entry(k).or_default();
-                set.insert(lid);
-                let n = set.len();
-                if n >= 2 {
-                    queue.insert((Reverse(n), k));
-                }
-            }
+            substitute_pair(list, lid, (a, b), p, cheap, &mut occurs, &mut queue);
         }
         occurs.remove(&key);
     }
+    pairs
+}
 
-    // Rebuild, bottom-up, with the extracted pairs as nodes of their own.
-    let mut memo: HashMap<Id, Id> = HashMap::new();
-    let mut pair_ids: Vec<Option<Id>> = vec![None; pairs.len()];
-    let new_roots = roots
+/// Replaces the operands `a`, `b` of one list by the pair `p`, updating the
+/// occurrence counts: only the pairs that involve `a` or `b` change — they
+/// go, the pairs with `p` come.
+fn substitute_pair(
+    list: &mut List,
+    lid: Id,
+    (a, b): (Item, Item),
+    p: Item,
+    cheap: &HashSet<Id>,
+    occurs: &mut HashMap<Key, BTreeSet<Id>>,
+    queue: &mut BTreeSet<(Reverse<usize>, Key)>,
+) {
+    let Some(&(ca, _)) = list.items.iter().find(|(_, it)| *it == a) else {
+        return;
+    };
+    let (gone, others): (Vec<Operand>, Vec<Operand>) =
+        list.items.iter().partition(|(_, it)| *it == a || *it == b);
+    let mut removed: Vec<Key> = Vec::new();
+    for &x in &gone {
+        for &y in others.iter().chain(gone.iter().filter(|g| g.1 > x.1)) {
+            if let Some(k) = key_of(list.op, x, y, cheap) {
+                removed.push(k);
+            }
+        }
+    }
+    let merged = (ca, p);
+    let added: Vec<Key> = others
         .iter()
-        .map(|&r| rebuild(arena, r, &lists, &pairs, &mut memo, &mut pair_ids))
+        .filter_map(|&y| key_of(list.op, merged, y, cheap))
         .collect();
-    (new_roots, memo)
+    let mut items = others;
+    items.push(merged);
+    list.items = items;
+    for k in removed {
+        if let Some(set) = occurs.get_mut(&k) {
+            set.remove(&lid);
+            let n = set.len();
+            if n >= 2 {
+                queue.insert((Reverse(n), k));
+            }
+        }
+    }
+    for k in added {
+        let set = occurs.entry(k).or_default();
+        set.insert(lid);
+        let n = set.len();
+        if n >= 2 {
+            queue.insert((Reverse(n), k));
+        }
+    }
 }
 
 /// A sum's terms as `(coefficient, rest)`; a product's factors.
