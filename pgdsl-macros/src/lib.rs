@@ -23,7 +23,11 @@ mod tests;
 use proc_macro::TokenStream;
 
 /// Declares one subsystem of the class of docs/theory.md §1 and emits its
-/// controller. See the `pgdsl` crate documentation for the syntax.
+/// controller. See the `pgdsl` crate documentation for the syntax. The
+/// attribute `#[paper(excitation)]` or `#[paper(steam_valve)]` on the system
+/// marks one of the paper's two loops: its generated documentation then
+/// cites the paper's equation numbers, where any other model cites the
+/// general recursion (docs/theory.md §1, §2).
 #[proc_macro]
 pub fn backstepping(input: TokenStream) -> TokenStream {
     expand::expand(input.into()).into()

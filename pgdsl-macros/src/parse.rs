@@ -6,6 +6,7 @@
 //!
 //! ```text
 //! system   := attr* vis "system" Ident "{" item* "}"
+//!             (attr `#[paper(excitation)]` / `#[paper(steam_valve)]`: cite the paper, `check::Cite`)
 //! item     := "params" "{" (attr* Ident),* "}"
 //!           | "z" "=" "[" Ident,* "]" ";"        | "chain" "=" "[" Ident,* "]" ";"
 //!           | "input" Ident ";"                   | "disturbance" Ident ";"
