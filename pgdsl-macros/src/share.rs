@@ -56,7 +56,21 @@ struct List {
 /// The roots rewritten with shared pairs, and the map from old to new nodes
 /// (so that names given to old nodes carry over).
 pub fn share(arena: &mut Arena, roots: &[Id]) -> (Vec<Id>, HashMap<Id, Id>) {
-    // Reachable sums and products, children first.
+    let (mut lists, cheap) = operand_lists(arena, roots);
+    let pairs = extract_pairs(&mut lists, &cheap);
+    // Rebuild, bottom-up, with the extracted pairs as nodes of their own.
+    let mut memo: HashMap<Id, Id> = HashMap::new();
+    let mut pair_ids: Vec<Option<Id>> = vec![None; pairs.len()];
+    let new_roots = roots
+        .iter()
+        .map(|&r| rebuild(arena, r, &lists, &pairs, &mut memo, &mut pair_ids))
+        .collect();
+    (new_roots, memo)
+}
+
+/// The operand list of every sum and product reachable from `roots`, and
+/// the cheap operands (symbols, powers of symbols) that products do not pair.
+fn operand_lists(arena: &mut Arena, roots: &[Id]) -> (BTreeMap<Id, List>, HashSet<Id>) {
     let mut seen = HashSet::new();
     let mut stack = roots.to_vec();
     let mut nary = BTreeSet::new();
@@ -83,11 +97,17 @@ pub fn share(arena: &mut Arena, roots: &[Id]) -> (Vec<Id>, HashMap<Id, Id>) {
             _ => false,
         })
         .collect();
+    (lists, cheap)
+}
 
+/// The greedy extraction: while some pair occurs in two lists or more, the
+/// most frequent (ties by key) becomes an operand of its own in every list
+/// that has it.
+fn extract_pairs(lists: &mut BTreeMap<Id, List>, cheap: &HashSet<Id>) -> Vec<Pair> {
     // Pair occurrences: key → lists containing it.
     let mut occurs: HashMap<Key, BTreeSet<Id>> = HashMap::new();
-    for (&lid, list) in &lists {
-        for key in pairs_of(list, &cheap) {
+    for (&lid, list) in lists.iter() {
+        for key in pairs_of(list, cheap) {
             occurs.entry(key).or_default().insert(lid);
         }
     }
@@ -97,7 +117,6 @@ pub fn share(arena: &mut Arena, roots: &[Id]) -> (Vec<Id>, HashMap<Id, Id>) {
         .map(|(k, ls)| (Reverse(ls.len()), *k))
         .collect();
     let mut pairs: Vec<Pair> = Vec::new();
-
     while let Some((Reverse(count), key)) = queue.pop_first() {
         let current = occurs.get(&key).map_or(0, BTreeSet::len);
         if current != count {
@@ -114,57 +133,63 @@ pub fn share(arena: &mut Arena, roots: &[Id]) -> (Vec<Id>, HashMap<Id, Id>) {
         let affected: Vec<Id> = occurs[&key].iter().copied().collect();
         for lid in affected {
             let list = lists.get_mut(&lid).expect("listed");
-            let Some(&(ca, _)) = list.items.iter().find(|(_, it)| *it == a) else {
-                continue;
-            };
-            // Only the pairs that involve `a` or `b` change: they go, pairs with `p` come.
-            let (gone, others): (Vec<Operand>, Vec<Operand>) =
-                list.items.iter().partition(|(_, it)| *it == a || *it == b);
-            let mut removed: Vec<Key> = Vec::new();
-            for &x in &gone {
-                for &y in others.iter().chain(gone.iter().filter(|g| g.1 > x.1)) {
-                    if let Some(k) = key_of(list.op, x, y, &cheap) {
-                        removed.push(k);
-                    }
-                }
-            }
-            let merged = (ca, p);
-            let added: Vec<Key> = others
-                .iter()
-                .filter_map(|&y| key_of(list.op, merged, y, &cheap))
-                .collect();
-            let mut items = others;
-            items.push(merged);
-            list.items = items;
-            for k in removed {
-                if let Some(set) = occurs.get_mut(&k) {
-                    set.remove(&lid);
-                    let n = set.len();
-                    if n >= 2 {
-                        queue.insert((Reverse(n), k));
-                    }
-                }
-            }
-            for k in added {
-                let set = occurs.entry(k).or_default();
-                set.insert(lid);
-                let n = set.len();
-                if n >= 2 {
-                    queue.insert((Reverse(n), k));
-                }
-            }
+            substitute_pair(list, lid, (a, b), p, cheap, &mut occurs, &mut queue);
         }
         occurs.remove(&key);
     }
+    pairs
+}
 
-    // Rebuild, bottom-up, with the extracted pairs as nodes of their own.
-    let mut memo: HashMap<Id, Id> = HashMap::new();
-    let mut pair_ids: Vec<Option<Id>> = vec![None; pairs.len()];
-    let new_roots = roots
+/// Replaces the operands `a`, `b` of one list by the pair `p`, updating the
+/// occurrence counts: only the pairs that involve `a` or `b` change — they
+/// go, the pairs with `p` come.
+fn substitute_pair(
+    list: &mut List,
+    lid: Id,
+    (a, b): (Item, Item),
+    p: Item,
+    cheap: &HashSet<Id>,
+    occurs: &mut HashMap<Key, BTreeSet<Id>>,
+    queue: &mut BTreeSet<(Reverse<usize>, Key)>,
+) {
+    let Some(&(ca, _)) = list.items.iter().find(|(_, it)| *it == a) else {
+        return;
+    };
+    let (gone, others): (Vec<Operand>, Vec<Operand>) =
+        list.items.iter().partition(|(_, it)| *it == a || *it == b);
+    let mut removed: Vec<Key> = Vec::new();
+    for &x in &gone {
+        for &y in others.iter().chain(gone.iter().filter(|g| g.1 > x.1)) {
+            if let Some(k) = key_of(list.op, x, y, cheap) {
+                removed.push(k);
+            }
+        }
+    }
+    let merged = (ca, p);
+    let added: Vec<Key> = others
         .iter()
-        .map(|&r| rebuild(arena, r, &lists, &pairs, &mut memo, &mut pair_ids))
+        .filter_map(|&y| key_of(list.op, merged, y, cheap))
         .collect();
-    (new_roots, memo)
+    let mut items = others;
+    items.push(merged);
+    list.items = items;
+    for k in removed {
+        if let Some(set) = occurs.get_mut(&k) {
+            set.remove(&lid);
+            let n = set.len();
+            if n >= 2 {
+                queue.insert((Reverse(n), k));
+            }
+        }
+    }
+    for k in added {
+        let set = occurs.entry(k).or_default();
+        set.insert(lid);
+        let n = set.len();
+        if n >= 2 {
+            queue.insert((Reverse(n), k));
+        }
+    }
 }
 
 /// A sum's terms as `(coefficient, rest)`; a product's factors.
@@ -244,7 +269,7 @@ fn rebuild(
         return n;
     }
     let new = if let Some(list) = lists.get(&id) {
-        let mut children: Vec<Id> = list.constant.into_iter().collect();
+        let mut children = Vec::new();
         for &(c, item) in &list.items {
             let x = item_id(arena, item, lists, pairs, memo, pair_ids);
             children.push(match list.op {
@@ -252,7 +277,16 @@ fn rebuild(
                 Op::Product => x,
             });
         }
-        nary(arena, list.op, children)
+        match (list.op, list.constant) {
+            (Op::Product, Some(k)) => {
+                let k = arena.as_num(k).expect("a product's constant is a number");
+                fold_scaled_factors(arena, k, children)
+            }
+            (op, constant) => {
+                children.splice(0..0, constant);
+                nary(arena, op, children)
+            }
+        }
     } else {
         match arena.node(id).clone() {
             Node::Num(_) | Node::Pi | Node::Sym(_) => id,
@@ -344,21 +378,66 @@ fn item_id(
     }
 }
 
-/// `c·x` as a raw product (`x` itself when `c = 1`).
+/// `c · Π factors`, where a factor that became `c'·t` (a sum whose terms
+/// all shared one pair, `2a + 2b = 2·(a + b)`) gives its `c'` to the
+/// coefficient: `½ · h · (2·t) = h · t`. Only where there is a coefficient
+/// (a product's constant, a sum term's scale): there the fold is exact and
+/// saves a multiplication; elsewhere `c'·t` may be shared, and stays one node.
+fn fold_scaled_factors(arena: &mut Arena, c: Rational, factors: Vec<Id>) -> Id {
+    let mut coef = c;
+    let mut out = Vec::new();
+    for f in factors {
+        if let Node::Mul(fs) = arena.node(f).clone()
+            && let Some(c) = arena.as_num(fs[0])
+            && let Ok(folded) = coef.mul(c)
+        {
+            coef = folded;
+            out.extend(fs[1..].iter().copied());
+        } else {
+            out.push(f);
+        }
+    }
+    let mut out = merge_repeated(arena, out);
+    if !coef.is_one() {
+        let k = arena.num(coef);
+        out.insert(0, k);
+    }
+    nary(arena, Op::Product, out)
+}
+
+/// `a · b · a = a² · b`: a factor spliced in by the fold may repeat one
+/// already there.
+fn merge_repeated(arena: &mut Arena, factors: Vec<Id>) -> Vec<Id> {
+    let mut counts: Vec<(Id, i128)> = Vec::new();
+    for f in factors {
+        match counts.iter_mut().find(|(g, _)| *g == f) {
+            Some((_, n)) => *n += 1,
+            None => counts.push((f, 1)),
+        }
+    }
+    counts
+        .into_iter()
+        .map(|(f, n)| {
+            if n == 1 {
+                f
+            } else {
+                arena.raw(Node::Pow(f, Rational::int(n)))
+            }
+        })
+        .collect()
+}
+
+/// `c·x` as a raw product (`x` itself when `c = 1`), products kept flat:
+/// `c·(a·b)` is the product `c·a·b`.
 fn scaled(arena: &mut Arena, c: Rational, x: Id) -> Id {
     if c.is_one() {
         return x;
     }
-    let k = arena.num(c);
-    match arena.node(x).clone() {
-        // Keep products flat: `c·(a·b)` is the product `c·a·b`.
-        Node::Mul(fs) if !matches!(arena.node(fs[0]), Node::Num(_)) => {
-            let mut v = vec![k];
-            v.extend(fs.iter());
-            arena.raw(Node::Mul(v.into_boxed_slice()))
-        }
-        _ => arena.raw(Node::Mul(vec![k, x].into_boxed_slice())),
-    }
+    let factors = match arena.node(x).clone() {
+        Node::Mul(fs) if !matches!(arena.node(fs[0]), Node::Num(_)) => fs.to_vec(),
+        _ => vec![x],
+    };
+    fold_scaled_factors(arena, c, factors)
 }
 
 fn nary(arena: &mut Arena, op: Op, children: Vec<Id>) -> Id {

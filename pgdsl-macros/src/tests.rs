@@ -126,10 +126,7 @@ fn growth_table(max_r: usize, nonlinear_chain: bool, sin_bound: bool) -> Vec<(us
             let start = std::time::Instant::now();
             let system: crate::ast::System =
                 syn::parse2(growth_variant(r, nonlinear_chain, sin_bound)).expect("parses");
-            let model = crate::check::check(system).expect("checks");
-            let mut ir = crate::lower::lower(&model).expect("lowers");
-            let syn = crate::synth::synthesize(&mut ir, model.weighting);
-            let emitted = crate::emit::emit(&model, &mut ir, &syn);
+            let (_, emitted) = crate::expand::compile(system).expect("compiles");
             let _ = pretty(&emitted.items);
             let ms = start.elapsed().as_secs_f64() * 1e3;
             let total: usize = emitted.ops.iter().map(|(_, n)| n).sum();
@@ -156,22 +153,59 @@ fn print_growth(title: &str, rows: &[(usize, usize, f64)]) {
     }
 }
 
-/// Emitted operations for chain lengths r = 1..6: polynomial for the family
-/// whose nonlinearity does not propagate through the recursion (linear lags,
-/// linear bound): the growth ratio falls toward 1. For a sin-type bound the
-/// weighting φ'(V0) is nonlinear, no derivative collapses, and the program
-/// grows by a roughly constant factor per step (printed, not asserted: it is
-/// the structure of backstepping, not a defect the engine could remove).
+/// Emitted operations (all functions, `control`) of the growth family for
+/// r = 1..6: linear lags with a linear bound, then with a sin-type bound.
+/// The expansion is deterministic, so these are exact; a change of the
+/// synthesis or of the simplifier shows here as a reviewed diff.
+const LINEAR_OPS: [(usize, usize); 6] = [
+    (311, 88),
+    (871, 194),
+    (1764, 327),
+    (3004, 489),
+    (4747, 699),
+    (7015, 934),
+];
+const SIN_OPS: [(usize, usize); 5] = [(528, 110), (1537, 320), (4408, 929), (12590, 2644), (34608, 7085)];
+
+/// Emitted operations for chain lengths r = 1..6, pinned, with the shape of
+/// their growth asserted. For the family whose nonlinearity does not
+/// propagate through the recursion (linear lags, linear bound, linear φ) the
+/// growth is polynomial: the ratio of successive counts falls, and the local
+/// exponent `ln(ops_{r+1}/ops_r) / ln((r+1)/r)` at r = 6 stays below 2.5 (about
+/// quadratic: each step differentiates the previous virtual control once).
+/// For a sin-type bound φ'(V0) is nonlinear, no derivative collapses, and
+/// the program grows by a roughly constant factor per step, between 2.5 and
+/// 3.2 — the structure of backstepping, not a defect the engine could remove.
 /// `cargo test --release -p pgdsl-macros growth -- --nocapture` prints the
-/// tables; `GROWTH_MAX_R=10` extends them.
+/// tables; `GROWTH_MAX_R=10` extends them (the pins cover r ≤ 6).
 #[test]
 fn growth_is_polynomial_for_linear_chains() {
     let max_r: usize = std::env::var("GROWTH_MAX_R")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(6);
+        .unwrap_or(6)
+        .max(3);
     let linear = growth_table(max_r, false, false);
     print_growth("linear lags, linear bound (linear φ)", &linear);
+    let sin = growth_table(max_r.min(5), false, true);
+    print_growth("linear lags, sin-type bound (nonlinear φ)", &sin);
+
+    let counts = |rows: &[(usize, usize, f64)]| -> Vec<(usize, usize)> {
+        rows.iter().map(|&(t, c, _)| (t, c)).collect()
+    };
+    let pinned = LINEAR_OPS.len().min(max_r);
+    assert_eq!(
+        counts(&linear)[..pinned],
+        LINEAR_OPS[..pinned],
+        "op counts of the linear family (pinned)"
+    );
+    let pinned = SIN_OPS.len().min(max_r);
+    assert_eq!(
+        counts(&sin)[..pinned],
+        SIN_OPS[..pinned],
+        "op counts of the sin family (pinned)"
+    );
+
     let ratios: Vec<f64> = linear.windows(2).map(|w| w[1].0 as f64 / w[0].0 as f64).collect();
     for w in ratios.windows(2) {
         assert!(
@@ -179,16 +213,32 @@ fn growth_is_polynomial_for_linear_chains() {
             "the growth ratio must fall (polynomial growth): {ratios:?}"
         );
     }
-    // Local exponent ln(ratio)/ln((r+1)/r) well below that of r^4.
     let r = (max_r - 1) as f64;
     let exponent = ratios[ratios.len() - 1].ln() / ((r + 1.0) / r).ln();
-    assert!(exponent < 4.0, "local exponent {exponent:.2} at r = {max_r}");
     println!("local exponent at r = {max_r}: {exponent:.2}");
-    let sin = growth_table(max_r.min(5), false, true);
-    print_growth("linear lags, sin-type bound (nonlinear φ)", &sin);
+    assert!(exponent < 2.5, "local exponent {exponent:.2} at r = {max_r}");
+
+    let sin_ratios: Vec<f64> = sin.windows(2).map(|w| w[1].0 as f64 / w[0].0 as f64).collect();
+    assert!(
+        sin_ratios.iter().all(|q| (2.5..3.2).contains(q)),
+        "the sin family grows by a factor in [2.5, 3.2) per step: {sin_ratios:?}"
+    );
 }
 
-/// Expansion time and emitted operations of every model in `systems`:
+/// Emitted operations (all functions, `control`) of every model in
+/// `systems`, pinned: exact, since the expansion is deterministic.
+const MODEL_OPS: &[(&str, usize, usize)] = &[
+    ("Excitation", 261, 74),
+    ("ReheatSteamValve", 4439, 955),
+    ("SteamValve", 1592, 342),
+    ("ChainR1", 352, 64),
+    ("ChainR2", 484, 124),
+    ("ChainR3", 1892, 355),
+    ("ChainR4", 29093, 6889),
+];
+
+/// Expansion time and emitted operations of every model in `systems`, the
+/// operations checked against [`MODEL_OPS`]:
 /// `cargo test --release -p pgdsl-macros model_expansion -- --nocapture`.
 #[test]
 fn model_expansion_report() {
@@ -198,10 +248,7 @@ fn model_expansion_report() {
         let out = expand(tokens);
         let elapsed = start.elapsed();
         let system: crate::ast::System = syn::parse2(model(&name)).expect("parses");
-        let m = crate::check::check(system).expect("checks");
-        let mut ir = crate::lower::lower(&m).expect("lowers");
-        let syn = crate::synth::synthesize(&mut ir, m.weighting);
-        let emitted = crate::emit::emit(&m, &mut ir, &syn);
+        let (shape, emitted) = crate::expand::compile(system).expect("compiles");
         let total: usize = emitted.ops.iter().map(|(_, n)| n).sum();
         let control = emitted
             .ops
@@ -212,11 +259,188 @@ fn model_expansion_report() {
             !out.to_string().contains("compile_error"),
             "{name} expands without errors"
         );
+        let pinned = MODEL_OPS
+            .iter()
+            .find(|(n, ..)| *n == name)
+            .map(|&(_, t, c)| (t, c));
+        assert_eq!(
+            pinned,
+            Some((total, control)),
+            "op counts of {name} (pinned in MODEL_OPS)"
+        );
         println!(
             "{name} | {} | {} | {total} | {control} | {:.1} ms",
-            m.r(),
-            m.kappa(),
+            shape.r(),
+            shape.kappa(),
             elapsed.as_secs_f64() * 1e3
         );
+    }
+}
+
+/// Every token of the expansion, flattened, with the line of its span.
+fn token_lines(ts: TokenStream) -> Vec<(String, usize)> {
+    let mut out = Vec::new();
+    for tt in ts {
+        match tt {
+            proc_macro2::TokenTree::Group(g) => {
+                out.push((g.delimiter_string(), g.span().start().line));
+                out.extend(token_lines(g.stream()));
+            }
+            other => out.push((other.to_string(), other.span().start().line)),
+        }
+    }
+    out
+}
+
+trait DelimiterString {
+    fn delimiter_string(&self) -> String;
+}
+
+impl DelimiterString for proc_macro2::Group {
+    fn delimiter_string(&self) -> String {
+        format!("{:?}", self.delimiter())
+    }
+}
+
+/// The line of the model file `file` that contains `needle`.
+fn line_of(file: &str, needle: &str) -> usize {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../systems/src/models")
+        .join(file);
+    let text = std::fs::read_to_string(path).expect("a model file");
+    1 + text
+        .lines()
+        .position(|l| l.contains(needle))
+        .unwrap_or_else(|| panic!("`{needle}` in {file}"))
+}
+
+/// The tokens of the first `fn name` of the expansion, up to the next item
+/// (its docs or its `fn`).
+fn function_tokens<'a>(tokens: &'a [(String, usize)], name: &str) -> &'a [(String, usize)] {
+    let start = tokens
+        .windows(2)
+        .position(|w| w[0].0 == "fn" && w[1].0 == name)
+        .unwrap_or_else(|| panic!("fn {name}"));
+    let len = tokens[start + 1..]
+        .iter()
+        .position(|(t, _)| t == "fn" || t == "#")
+        .unwrap_or(tokens.len() - start - 1);
+    &tokens[start..start + 1 + len]
+}
+
+/// Emitted tokens carry the location of the DSL tokens they come from, so a
+/// type error in generated code points at the declaration's line: `control`
+/// at `input v_f;`, each row of `dynamics` at its equation, each parameter
+/// field at the parameter, the virtual control at its chain state.
+#[test]
+fn emitted_tokens_point_at_their_dsl_lines() {
+    let tokens = token_lines(expand(model("Excitation")));
+    let file = "excitation.rs";
+    let control = function_tokens(&tokens, "control");
+    assert!(
+        control.iter().all(|&(_, l)| l == line_of(file, "input v_f;")),
+        "{control:?}"
+    );
+    let xi = function_tokens(&tokens, "xi_star_1");
+    assert!(
+        xi.iter().all(|&(_, l)| l == line_of(file, "chain = [p_e];")),
+        "{xi:?}"
+    );
+    let dynamics: std::collections::BTreeSet<usize> = function_tokens(&tokens, "dynamics")
+        .iter()
+        .map(|&(_, l)| l)
+        .collect();
+    for eq in ["d/dt delta", "d/dt omega", "d/dt p_e"] {
+        assert!(
+            dynamics.contains(&line_of(file, eq)),
+            "a row of `dynamics` at `{eq}`: {dynamics:?}"
+        );
+    }
+    let field = tokens
+        .windows(3)
+        .find(|w| w[0].0 == "pub" && w[1].0 == "t_d0" && w[2].0 == ":")
+        .expect("the field t_d0");
+    assert_eq!(field[1].1, line_of(file, "t_d0,"));
+    // And nothing at the call site (line 0 outside a compiler): every token
+    // has a location of its own.
+    assert!(
+        tokens.iter().all(|&(_, l)| l > 0),
+        "a token without a DSL location"
+    );
+}
+
+/// The API of an expansion: every struct with its fields, and every item of
+/// every impl with its signature (argument names left out: unused ones are
+/// spelled `_x`).
+fn api(expansion: TokenStream) -> Vec<String> {
+    use quote::ToTokens;
+    let file: syn::File = syn::parse2(expansion).expect("the expansion parses");
+    let mut out = Vec::new();
+    for item in &file.items {
+        match item {
+            syn::Item::Struct(s) => {
+                let fields: Vec<String> = s.fields.iter().map(|f| f.to_token_stream().to_string()).collect();
+                out.push(format!("struct {} {{ {} }}", s.ident, fields.join(", ")));
+            }
+            syn::Item::Impl(i) => {
+                let of = i.trait_.as_ref().map(|(p, _)| p.to_token_stream().to_string());
+                for it in &i.items {
+                    let sig = match it {
+                        syn::ImplItem::Fn(f) => {
+                            let args: Vec<String> = f
+                                .sig
+                                .inputs
+                                .iter()
+                                .map(|a| match a {
+                                    syn::FnArg::Receiver(r) => r.to_token_stream().to_string(),
+                                    syn::FnArg::Typed(t) => t.ty.to_token_stream().to_string(),
+                                })
+                                .collect();
+                            format!(
+                                "fn {}({}) {}",
+                                f.sig.ident,
+                                args.join(", "),
+                                f.sig.output.to_token_stream()
+                            )
+                        }
+                        syn::ImplItem::Const(c) => format!("const {}: {}", c.ident, c.ty.to_token_stream()),
+                        syn::ImplItem::Type(t) => format!("type {} = {}", t.ident, t.ty.to_token_stream()),
+                        other => other.to_token_stream().to_string(),
+                    };
+                    out.push(format!("{of:?}: {sig}"));
+                }
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The fallback of a rejected declaration has exactly the API of the
+/// expansion of the accepted one: same items, same signatures (its shape is
+/// read off the syntax tree, the templates are the same).
+#[test]
+fn fallback_has_the_api_of_the_expansion() {
+    for name in ["Excitation", "SteamValve", "ChainR1", "ChainR2"] {
+        let good = model(name);
+        // One rejected equation: the first equation also uses an undeclared symbol.
+        let bad_text = good
+            .to_string()
+            .replacen(";", "; d / dt undeclared_state = 0;", 1);
+        let bad: TokenStream = bad_text.parse().expect("lexes");
+        let bad_out = expand(bad);
+        let bad_str = bad_out.to_string();
+        assert!(
+            bad_str.contains("compile_error"),
+            "{name}: the broken declaration is rejected"
+        );
+        let bad_items: TokenStream = bad_out
+            .into_iter()
+            .skip_while(|t| t.to_string() != "compile_error")
+            .skip(3)
+            .collect();
+        let api_good = api(expand(good));
+        assert!(api_good.len() > 30, "{name}: {api_good:?}");
+        assert_eq!(api_good, api(bad_items), "{name}: the fallback's API");
     }
 }
