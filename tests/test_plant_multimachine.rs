@@ -42,24 +42,30 @@ struct FullSolution {
 fn solve_full(plant: &Plant, e: &[C64]) -> FullSolution {
     let a = admittance_matrix(plant.network(), plant.attachments(), &Topology::intact(), &[]).unwrap();
     let n = plant.n_machines();
-    assert_eq!(a.n_kept, n, "test networks have no infinite bus");
-    let m = a.y.nrows() - n;
-    let y_ee = DMatrix::from_fn(m, m, |r, c| a.y[(n + r, n + c)]);
-    let y_ek = DMatrix::from_fn(m, n, |r, c| a.y[(n + r, c)]);
-    let e_k = DVector::from_column_slice(e);
+    let sources = plant.reduce_intact().unwrap().sources;
+    let kept: Vec<C64> = e
+        .iter()
+        .copied()
+        .chain(sources.iter().map(|&(v, a)| C64::from_polar(v, a)))
+        .collect();
+    let nk = a.n_kept;
+    assert_eq!(kept.len(), nk);
+    let m = a.y.nrows() - nk;
+    let y_ee = DMatrix::from_fn(m, m, |r, c| a.y[(nk + r, nk + c)]);
+    let y_ek = DMatrix::from_fn(m, nk, |r, c| a.y[(nk + r, c)]);
+    let e_k = DVector::from_column_slice(&kept);
     let v_e = y_ee.lu().solve(&(-(y_ek * &e_k))).unwrap();
     let mut bus_voltage = vec![C64::new(0.0, 0.0); plant.network().buses().len()];
-    for (r, label) in a.labels[n..].iter().enumerate() {
-        if let NodeLabel::Bus(b) = label {
-            bus_voltage[b.0] = v_e[r];
+    for (k, label) in a.labels.iter().enumerate() {
+        match label {
+            NodeLabel::Bus(b) => bus_voltage[b.0] = v_e[k - nk],
+            NodeLabel::Infinite(b) => bus_voltage[b.0] = kept[k],
+            _ => {}
         }
     }
+    let node = |c: usize| if c < nk { kept[c] } else { v_e[c - nk] };
     let machine_current = (0..n)
-        .map(|i| {
-            (0..a.y.ncols())
-                .map(|c| a.y[(i, c)] * if c < n { e[c] } else { v_e[c - n] })
-                .sum()
-        })
+        .map(|i| (0..a.y.ncols()).map(|c| a.y[(i, c)] * node(c)).sum())
         .collect();
     FullSolution {
         bus_voltage,
@@ -368,6 +374,41 @@ fn no_infinite_bus_judges_angles_on_the_centre_of_inertia() {
     assert!(csv.lines().all(|l| l.split(',').count() == columns));
 }
 
+/// With an infinite bus both initializations agree: the paper's case 2 from its (P_m, V_t)
+/// set-points by Newton, and from the power flow that steady state implies.
+#[test]
+fn power_flow_initialization_agrees_with_setpoints_on_the_paper_network() {
+    let study = systems::cases::paper_case(2)
+        .unwrap()
+        .study(systems::cases::LineReading::Single)
+        .unwrap();
+    let plant = study.plant;
+    let newton = plant.initialize(&study.setpoints).unwrap();
+    let e: Vec<C64> = newton
+        .machines
+        .iter()
+        .map(|m| C64::from_polar(m.e_q_prime0, m.delta0))
+        .collect();
+    let from_pf = plant
+        .initialize_from_power_flow(&terminal_states(&plant, &e))
+        .unwrap();
+    let mut worst: f64 = 0.0;
+    for (a, b) in newton.machines.iter().zip(&from_pf.machines) {
+        for (x, y) in [
+            (a.delta0, b.delta0),
+            (a.e_q_prime0, b.e_q_prime0),
+            (a.e_f0, b.e_f0),
+            (a.p_m0, b.p_m0),
+            (a.v_t0, b.v_t0),
+        ] {
+            worst = worst.max((x - y).abs());
+        }
+    }
+    eprintln!("paper case 2: max |Newton − power flow| over δ0, E'_q0, E_f0, P_m0, V_t0 = {worst:.3e}");
+    assert!(worst < 1e-10, "{worst:e}");
+    assert!(max_abs_derivative(&plant, &from_pf) < 1e-8);
+}
+
 /// With an infinite bus nothing changes: no COI in the trace or the CSV.
 #[test]
 fn infinite_bus_traces_have_no_coi_columns() {
@@ -585,4 +626,32 @@ fn line_faults_still_split_plain_lines() {
         plant.reduce(&on_transformer, &inside),
         Err(NetworkError::InvalidFault { .. })
     ));
+}
+
+/// An island cut off by an open line and held together only by an off-nominal transformer
+/// has non-zero row sums but a singular block: it is dropped like any ungrounded island.
+#[test]
+fn transformer_island_is_dropped() {
+    use systems::plant::network::{MachineAttachment, reduce};
+    let mut nb = NetworkBuilder::new();
+    let b1 = nb.add_bus("1").unwrap();
+    let spur = nb.add_bus("spur").unwrap();
+    let far = nb.add_bus("far").unwrap();
+    let inf = nb.add_infinite_bus("inf", 1.0, 0.0).unwrap();
+    nb.add_line(LineData::reactance("1-inf", b1, inf, 0.5)).unwrap();
+    let cut = nb.add_line(LineData::reactance("1-spur", b1, spur, 0.2)).unwrap();
+    nb.add_transformer(
+        LineData::reactance("spur-far", spur, far, 0.1),
+        Transformer {
+            tap: 1.1,
+            shift: 0.05,
+        },
+    )
+    .unwrap();
+    let net = nb.build().unwrap();
+    let machines = [MachineAttachment { bus: b1, x: 0.3 }];
+    let mut topo = Topology::intact();
+    topo.open(cut);
+    let red = reduce(&net, &machines, &topo, &[]).unwrap();
+    assert!((red.b[(0, 1)] - 1.0 / 0.8).abs() < 1e-13, "{}", red.b);
 }

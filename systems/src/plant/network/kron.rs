@@ -68,37 +68,57 @@ pub fn kron_reduce(
 }
 
 /// Which non-kept, non-grounded nodes to eliminate. A group of buses connected to nothing
-/// kept, grounded or shunted (an island cut off by open lines) carries no current and has
-/// an undetermined voltage; it would make `Y_ee` singular, so it is dropped instead.
+/// kept or grounded (an island cut off by open lines) carries no current; if nothing
+/// grounds it either (no shunt, no charging), its voltage is undetermined and its block of
+/// `Y` singular — also when an off-nominal transformer makes its row sums non-zero — so it
+/// is dropped instead. Islands are the connected components of the free nodes; the order of
+/// the kept free nodes is the node order.
 fn nodes_to_eliminate(a: &AdmittanceMatrix) -> Vec<usize> {
     let n = a.y.nrows();
     let tiny = 1e-12 * a.y.iter().map(|v| v.norm()).fold(0.0, f64::max).max(1.0);
+    let linked = |k: usize, c: usize| a.y[(k, c)].norm() > tiny || a.y[(c, k)].norm() > tiny;
     let free: Vec<usize> = (a.n_kept..n).filter(|&k| !a.grounded[k]).collect();
-    let mut anchored = vec![false; n];
-    for &k in &free {
-        let row_sum: C64 = (0..n).map(|c| a.y[(k, c)]).sum();
-        let touches_fixed =
-            (0..n).any(|c| c != k && (c < a.n_kept || a.grounded[c]) && a.y[(k, c)].norm() > tiny);
-        anchored[k] = row_sum.norm() > tiny || touches_fixed;
-    }
-    // Spread anchoring through the free nodes (connected components).
-    let mut changed = true;
-    while changed {
-        changed = false;
-        for &k in &free {
-            if anchored[k] {
-                continue;
-            }
-            if free
-                .iter()
-                .any(|&c| c != k && anchored[c] && a.y[(k, c)].norm() > tiny)
-            {
-                anchored[k] = true;
-                changed = true;
+    let mut island = vec![usize::MAX; n];
+    let mut islands: Vec<Vec<usize>> = Vec::new();
+    for &start in &free {
+        if island[start] != usize::MAX {
+            continue;
+        }
+        let id = islands.len();
+        island[start] = id;
+        let mut members = vec![start];
+        let mut next = 0;
+        while next < members.len() {
+            let k = members[next];
+            next += 1;
+            for &c in &free {
+                if island[c] == usize::MAX && linked(k, c) {
+                    island[c] = id;
+                    members.push(c);
+                }
             }
         }
+        islands.push(members);
     }
-    free.into_iter().filter(|&k| anchored[k]).collect()
+    let anchored: Vec<bool> = islands
+        .iter()
+        .map(|members| {
+            let touches_fixed = members
+                .iter()
+                .any(|&k| (0..n).any(|c| c != k && (c < a.n_kept || a.grounded[c]) && linked(k, c)));
+            touches_fixed || is_nonsingular(&a.y, members)
+        })
+        .collect();
+    free.into_iter().filter(|&k| anchored[island[k]]).collect()
+}
+
+/// True when the block of `y` on `nodes` is numerically non-singular (an island grounded by
+/// a shunt or line charging): smallest singular value above `1e-10` of the largest.
+fn is_nonsingular(y: &DMatrix<C64>, nodes: &[usize]) -> bool {
+    let block = DMatrix::from_fn(nodes.len(), nodes.len(), |r, c| y[(nodes[r], nodes[c])]);
+    let sv = block.singular_values();
+    let (lo, hi) = (sv.min(), sv.max());
+    hi > 0.0 && lo > 1e-10 * hi
 }
 
 /// Builds `Y` for `topology` and reduces it onto the machines' internal nodes and the

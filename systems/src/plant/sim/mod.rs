@@ -17,7 +17,7 @@ use std::collections::BTreeMap;
 
 use integrate::integrate;
 use schedule::{SampleKind, boundaries};
-use segment::{Held, Segment, SyncMonitor};
+use segment::{Held, Segment, SyncMonitor, inertia_weighted_mean};
 
 use super::control::{Evaluation, FieldInput, MachineControl, TurbineInput};
 use super::error::{Quantity, SimError};
@@ -125,7 +125,7 @@ pub fn simulate_from(
     let mut delta0: Vec<f64> = op.machines.iter().map(|m| m.delta0).collect();
     let mut trace = options.record_trace.then(|| Trace::new(n));
     if let Some(h) = &coi_weights {
-        let coi0 = h.iter().zip(&delta0).map(|(h, d)| h * d).sum::<f64>() / h.iter().sum::<f64>();
+        let coi0 = inertia_weighted_mean(h, delta0.iter().copied());
         delta0.iter_mut().for_each(|d| *d -= coi0);
         if let Some(tr) = trace.as_mut() {
             tr.coi = Some(CoiTrace {

@@ -25,7 +25,8 @@ pub struct SimOptions {
     pub max_steps_per_segment: u32,
     /// Run the solver's stiffness test every this many accepted steps; `None` disables it.
     pub stiffness_check_interval: Option<u32>,
-    /// Loss of synchronism when any `|δ_i − δ_i0|` exceeds this (degrees).
+    /// Loss of synchronism when any `|δ_i − δ_i0|` exceeds this (degrees); without an
+    /// infinite bus, any `|(δ_i − δ_COI) − (δ_i0 − δ_COI0)|`.
     pub sync_loss_threshold_deg: f64,
     /// Record a trace (off for bisection searches that only need the verdict).
     pub record_trace: bool,

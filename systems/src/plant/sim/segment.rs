@@ -109,14 +109,14 @@ impl SyncMonitor {
     }
 }
 
-/// `δ_COI = Σ H_i δ_i / Σ H_i`.
-pub(crate) fn coi_angle(h: &[f64], x: &[f64]) -> f64 {
-    let total: f64 = h.iter().sum();
-    h.iter()
-        .enumerate()
-        .map(|(i, h)| h * MachineState::read(x, i).delta)
-        .sum::<f64>()
-        / total
+/// `δ_COI = Σ H_i δ_i / Σ H_i` of the state `x`.
+fn coi_angle(h: &[f64], x: &[f64]) -> f64 {
+    inertia_weighted_mean(h, (0..h.len()).map(|i| MachineState::read(x, i).delta))
+}
+
+/// `Σ H_i v_i / Σ H_i`.
+pub(crate) fn inertia_weighted_mean(h: &[f64], v: impl Iterator<Item = f64>) -> f64 {
+    h.iter().zip(v).map(|(h, v)| h * v).sum::<f64>() / h.iter().sum::<f64>()
 }
 
 /// A non-finite value met during an evaluation.
