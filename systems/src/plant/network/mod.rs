@@ -66,7 +66,7 @@ pub struct LineData {
     pub to: BusId,
     /// Series resistance (p.u.), `≥ 0`; zero in the paper.
     pub r: f64,
-    /// Series reactance (p.u.), `> 0` (inductive).
+    /// Series reactance (p.u.), non-zero: inductive (`> 0`), or a series capacitor (`< 0`).
     pub x: f64,
     /// Total shunt charging susceptance (p.u.), `≥ 0`; zero in the paper.
     pub b_charging: f64,
@@ -287,8 +287,13 @@ impl NetworkBuilder {
                 self.buses[line.from.0].name
             )));
         }
-        if !(line.x.is_finite() && line.x > 0.0) {
-            return Err(bad(format!("reactance x must be positive, got {}", line.x)));
+        // A series capacitor has x < 0 (series-compensated lines of the WECC data); only a
+        // zero impedance has no admittance.
+        if !(line.x.is_finite() && line.x != 0.0) {
+            return Err(bad(format!(
+                "reactance x must be finite and non-zero, got {}",
+                line.x
+            )));
         }
         if !(line.r.is_finite() && line.r >= 0.0) {
             return Err(bad(format!("resistance r must be ≥ 0, got {}", line.r)));
