@@ -1,6 +1,7 @@
 //! A scenario's runs with their files: every controller of the scenario on every reading of its
 //! faulted line through `systems::analysis`, a CSV trace per run
-//! (`<name>_<reading>_<controller>.csv`) and a figure per reading in the layout of the paper's
+//! (`<name>_<reading>_<controller>.csv`; on an imported network its columns are named by the
+//! machines, `delta_deg_30_1`, …) and a figure per reading in the layout of the paper's
 //! Figs 2–6 (`<name>_<reading>.png`, `.svg`; the idealized valve law in a figure of its own,
 //! `<name>_<reading>_ideal.*`), the open loop dashed in every figure. `pgdsl simulate` and the
 //! paper's cases (`examples/paper_cases`) are this one function with their own reports.
@@ -92,7 +93,16 @@ fn run_one(
         prepared.study.reading.name(),
         kind.name()
     );
-    let csv = write_file(&out.join(name), |w| run.result.trace.write_csv(w))?;
+    // Imported machines are named by bus and id (`30_1`): the columns say which is which.
+    let csv = match &case.imported {
+        None => write_file(&out.join(name), |w| run.result.trace.write_csv(w))?,
+        Some(_) => {
+            let names: Vec<&str> = case.machines.iter().map(|m| m.name.as_str()).collect();
+            write_file(&out.join(name), |w| {
+                run.result.trace.write_csv_with_names(w, &names)
+            })?
+        }
+    };
     let certificate = if outputs.certificate {
         certify(case, prepared, design, &run)?
     } else {

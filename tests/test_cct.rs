@@ -285,9 +285,9 @@ fn the_bisection_always_ends() {
         ..CctOptions::default()
     };
     let boundary = 5e11 + 0.3;
-    let mut runs = 0;
+    let runs = std::sync::atomic::AtomicUsize::new(0);
     let c = critical_clearing_time(&seq, &huge, |sc| {
-        runs += 1;
+        runs.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let duration = sc.horizon - seq.post_clearing - seq.t_on;
         Ok::<_, ()>(
             (duration > boundary).then_some(systems::plant::LossOfSynchronism {
@@ -298,6 +298,7 @@ fn the_bisection_always_ends() {
         )
     })
     .unwrap();
+    let runs = runs.into_inner();
     assert!(runs < 200, "{runs} runs");
     let (lo, hi) = (c.cct.unwrap(), c.unstable_from.unwrap());
     assert!(

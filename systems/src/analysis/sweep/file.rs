@@ -73,6 +73,21 @@ impl Check<'_> {
                 ),
             )
         })?;
+        let operating_point = matches!(
+            parameter,
+            Parameter::PmScale { .. } | Parameter::Vt { .. } | Parameter::XScale { .. }
+        );
+        if operating_point && case.imported.is_some() {
+            // The steady state of an imported network is its power flow, which these would
+            // contradict: edit the network file instead.
+            return Err(self.invalid(
+                k("parameter"),
+                format!(
+                    "\"{}\" changes the operating point, which on an imported network is its power flow: sweep lambda, duration or a design constant",
+                    a.parameter
+                ),
+            ));
+        }
         match (&mut parameter, &a.machine, &a.line) {
             (Parameter::PmScale { machine } | Parameter::Vt { machine }, Some(name), None) => {
                 let index = case

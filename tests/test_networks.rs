@@ -1,0 +1,189 @@
+//! Scenarios on the standard networks of `data/networks/` (`[network]` in the scenario files of
+//! `data/scenarios/`): every one imports, its power-flow steady state is an equilibrium of the
+//! plant, and its fault runs through the ordinary run path; bad `[network]` sections are named.
+
+use std::path::{Path, PathBuf};
+
+use systems::analysis::{prepare, simulate_case};
+use systems::cases::{Case, ControllerKind};
+
+const SCENARIOS: [&str; 6] = ["kundur_gencls", "kundur_full", "ieee14", "ieee39", "wecc", "npcc"];
+
+fn scenario(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("data/scenarios/{name}.toml"))
+}
+
+/// (buses, machines) of each scenario's network, as the files hold them.
+fn size(name: &str) -> (usize, usize) {
+    match name {
+        "kundur_gencls" | "kundur_full" => (10, 4),
+        "ieee14" => (14, 5),
+        "ieee39" => (39, 10),
+        "wecc" => (179, 29),
+        "npcc" => (140, 48),
+        _ => unreachable!(),
+    }
+}
+
+/// Without a fault the power-flow steady state stays put: the import, the loads as
+/// admittances, the transformers and the machines' initial EMFs agree with each other to the
+/// power flow's tolerance.
+#[test]
+fn every_imported_steady_state_is_an_equilibrium() {
+    for name in SCENARIOS {
+        let mut case = Case::load(scenario(name)).unwrap();
+        let imported = case.imported.as_ref().unwrap();
+        assert_eq!((imported.buses, case.machines.len()), size(name), "{name}");
+        assert!(imported.max_mismatch < 1e-8, "{name}: {}", imported.max_mismatch);
+        case.fault = None;
+        case.horizon = 2.0;
+        let prepared = prepare(&case, case.readings[0]).unwrap();
+        let run = simulate_case(&case, &prepared, ControllerKind::OpenLoop, None, true).unwrap();
+        assert!(run.metrics.stable, "{name}");
+        let drift = run
+            .metrics
+            .machines
+            .iter()
+            .map(|m| m.max_abs_delta_dev_deg)
+            .fold(0.0, f64::max);
+        let speed = run
+            .metrics
+            .machines
+            .iter()
+            .map(|m| m.max_abs_omega)
+            .fold(0.0, f64::max);
+        println!("{name}: drift {drift:.2e} deg, max |ω| {speed:.2e} rad/s over 2 s");
+        assert!(
+            drift < 1e-3 && speed < 1e-4,
+            "{name}: drift {drift} deg, |ω| {speed}"
+        );
+    }
+}
+
+/// The scenarios' faults run through the same path as the paper's cases, and the traces name
+/// their columns by generator bus and id.
+#[test]
+fn the_fault_scenarios_run() {
+    for name in ["kundur_gencls", "ieee39"] {
+        let mut case = Case::load(scenario(name)).unwrap();
+        case.horizon = 3.0;
+        let prepared = prepare(&case, case.readings[0]).unwrap();
+        let run = simulate_case(&case, &prepared, ControllerKind::OpenLoop, None, true).unwrap();
+        assert!(
+            run.result.trace.coi.is_some(),
+            "{name}: no infinite bus, so a COI trace"
+        );
+        let names: Vec<&str> = case.machines.iter().map(|m| m.name.as_str()).collect();
+        let mut csv = Vec::new();
+        run.result.trace.write_csv_with_names(&mut csv, &names).unwrap();
+        let header = String::from_utf8_lossy(&csv).lines().next().unwrap().to_string();
+        assert!(header.contains(&format!("delta_deg_{}", names[0])), "{header}");
+        println!("{name}: {}", run.metrics.verdict());
+    }
+    let case = Case::load(scenario("ieee39")).unwrap();
+    assert!(
+        case.machines.iter().any(|m| m.name == "30_1"),
+        "machines named bus_id"
+    );
+}
+
+fn write(name: &str, text: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("networks");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn bad_network_sections_are_named() {
+    let text = std::fs::read_to_string(scenario("ieee39")).unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/networks");
+    let text = text.replace("../networks", root.to_str().unwrap());
+    let cases = [
+        (
+            text.replace("case39.m", "case40.m"),
+            "`network`",
+            "case40.m: cannot read",
+        ),
+        (
+            text.replace("frequency = 60.0", "frequency = -60.0"),
+            "`network.frequency`",
+            "positive",
+        ),
+        (
+            text.replace("[network]", "omega0 = 377.0\n[network]"),
+            "`omega0`",
+            "comes from the [network] files",
+        ),
+        (
+            text.replace("line = \"16-17\"", "line = \"16-99\""),
+            "`fault.line`",
+            "16-99",
+        ),
+    ];
+    for (k, (text, key, words)) in cases.into_iter().enumerate() {
+        let path = write(&format!("bad{k}.toml"), &text);
+        let msg = Case::load(&path).unwrap_err().to_string();
+        assert!(msg.contains(key) && msg.contains(words), "{msg}");
+    }
+    // A generator without dynamic data is named, unless marked infinite.
+    let dyr = std::fs::read_to_string(root.join("psse/ieee39/ieee39.dyr")).unwrap();
+    // Drop bus 39's record: from its first line to the `/` that ends it.
+    let mut skipping = false;
+    let mut without_39 = String::new();
+    for line in dyr.lines() {
+        skipping |= line.trim_start().starts_with("39 ");
+        if !skipping {
+            without_39 += &format!("{line}\n");
+        }
+        skipping &= !line.contains('/');
+    }
+    let dyr_path = write("no39.dyr", &without_39);
+    let text = text.replace(
+        &root.join("psse/ieee39/ieee39.dyr").display().to_string(),
+        &dyr_path.display().to_string(),
+    );
+    let msg = Case::load(write("no39.toml", &text)).unwrap_err().to_string();
+    assert!(msg.contains("bus 39") && msg.contains("infinite"), "{msg}");
+    let text = text.replace("frequency = 60.0", "frequency = 60.0\ninfinite = [{ bus = 39 }]");
+    let case = Case::load(write("inf39.toml", &text)).unwrap();
+    assert_eq!(case.machines.len(), 9, "bus 39 is the infinite bus");
+}
+
+/// Sweeps and CCTs run on an imported network unchanged; the parameters that would contradict
+/// its power flow are refused.
+#[test]
+fn sweeps_and_ccts_run_on_an_imported_network() {
+    let scenario = scenario("kundur_gencls");
+    let sweep = format!(
+        "scenario = \"{}\"\nmetric = \"stable\"\n[x]\nparameter = \"lambda\"\nvalues = [0.0, 0.5]\n[y]\nparameter = \"duration\"\nvalues = [0.05, 0.1]\n",
+        scenario.display()
+    );
+    let result = systems::analysis::Sweep::load(write("kundur_sweep.toml", &sweep))
+        .unwrap()
+        .run(Some(1), &|| {})
+        .unwrap();
+    assert_eq!(result.cells.len(), 4);
+    assert!(
+        result.cells.iter().all(|c| c.value().is_some()),
+        "{:?}",
+        result.cells
+    );
+    let refused = sweep.replace("parameter = \"duration\"", "parameter = \"p_m_scale\"");
+    let msg = systems::analysis::Sweep::load(write("kundur_pm.toml", &refused))
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("power flow"), "{msg}");
+
+    let case = Case::load(&scenario).unwrap();
+    let prepared = prepare(&case, case.readings[0]).unwrap();
+    let options = systems::analysis::CctOptions {
+        tolerance: 5e-3,
+        ..Default::default()
+    };
+    let cct =
+        systems::analysis::case_cct(&case, &prepared, ControllerKind::OpenLoop, None, &options).unwrap();
+    println!("kundur_gencls open-loop CCT: {:?} ({:?})", cct.cct, cct.status);
+    assert!(cct.runs() > 3);
+}
