@@ -225,6 +225,27 @@ fn growth_is_polynomial_for_linear_chains() {
     );
 }
 
+/// The growth table of README.md is these pinned counts.
+#[test]
+fn the_readme_growth_table_is_the_pinned_counts() {
+    let readme = include_str!("../../README.md");
+    let marker = "<!-- checked by pgdsl-macros/src/tests.rs: growth -->";
+    let table = &readme[readme.find(marker).expect("README growth table marker")..];
+    let row = |label: &str| -> Vec<usize> {
+        let line = table
+            .lines()
+            .find(|l| l.starts_with(&format!("| {label} |")))
+            .expect(label);
+        line.split('|')
+            .skip(2)
+            .filter_map(|c| c.trim().parse().ok())
+            .collect()
+    };
+    let totals = |pins: &[(usize, usize)]| pins.iter().map(|p| p.0).collect::<Vec<_>>();
+    assert_eq!(row("emitted ops, linear bound"), totals(&LINEAR_OPS));
+    assert_eq!(row("emitted ops, sin-type bound"), totals(&SIN_OPS));
+}
+
 /// Emitted operations (all functions, `control`) of every model in
 /// `systems`, pinned: exact, since the expansion is deterministic.
 const MODEL_OPS: &[(&str, usize, usize)] = &[
