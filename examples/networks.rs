@@ -46,11 +46,11 @@ fn main() -> Result<(), Box<dyn Error>> {
             mismatch,
             load_ms,
             run.wall_time_s * 1e3,
-            run.metrics.verdict(),
+            run.metrics.verdict_naming(|k| case.machines[k].name.clone()),
             case.horizon / run.wall_time_s
         );
         if let Some(warning) = case.imported.as_ref().and_then(|i| i.warning.as_ref()) {
-            println!("{:<14} unused .dyr records: {warning}", "");
+            println!("{:<14} {warning}", "");
         }
     }
     println!("load ms: import + power flow + steady state; sim ms: the fault run with its trace recorded");

@@ -58,6 +58,8 @@ pub struct Figure<'a> {
     pub control: ControlSignal,
     /// Drawn in order. Runs of the same line kind get different colour pairs.
     pub runs: Vec<FigureRun<'a>>,
+    /// Machine names for the legend (an imported network's `30_1`); empty: `gen 1`, `gen 2`, …
+    pub machines: &'a [String],
 }
 
 /// A figure that could not be drawn or written.
@@ -301,7 +303,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &Figure<'_>) 
                     };
                     series
                         .label(format!(
-                            "{} — all {n} machines (min–max); lines: the {MAX_DRAWN} of largest angle excursion{reference}",
+                            "{} — all {n} machines (min–max); lines: the {MAX_DRAWN} of largest angle excursion{reference}, named at their ends",
                             run.label
                         ))
                         .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], fill));
@@ -326,19 +328,38 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &Figure<'_>) 
                     colour(pair, i)
                 };
                 let style = ShapeStyle::from(line_colour).stroke_width(2);
-                let label = format!("gen {} — {}", i + 1, run.label);
+                let name = figure
+                    .machines
+                    .get(i)
+                    .cloned()
+                    .unwrap_or_else(|| format!("gen {}", i + 1));
+                // With many machines the legend holds only the envelope: each drawn line
+                // carries its machine's name at its end instead, so no legend hides the data.
+                if n > MAX_DRAWN {
+                    if let Some(&(t, v)) = points.last() {
+                        chart
+                            .draw_series(std::iter::once(Text::new(
+                                name.clone(),
+                                (t, v),
+                                (FAMILY, 13).into_font().color(&line_colour),
+                            )))
+                            .map_err(err)?;
+                    }
+                }
+                let label = format!("{name} — {}", run.label);
+                let in_legend = k == 0 && n <= MAX_DRAWN;
                 if run.dashed {
                     let series = chart
                         .draw_series(DashedLineSeries::new(points, 10, 6, style))
                         .map_err(err)?;
-                    if k == 0 {
+                    if in_legend {
                         series.label(label).legend(move |(x, y)| {
                             DashedPathElement::new(vec![(x, y), (x + 24, y)], 6, 3, style)
                         });
                     }
                 } else {
                     let series = chart.draw_series(LineSeries::new(points, style)).map_err(err)?;
-                    if k == 0 {
+                    if in_legend {
                         series
                             .label(label)
                             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));

@@ -148,6 +148,7 @@ fn reading_figures(
                 .label(case.control_loop, case.controller.evaluation)
         })
         .collect();
+    let names: Vec<String> = case.machines.iter().map(|m| m.name.clone()).collect();
     let mut written = Vec::new();
     for group in groups {
         let fig = Figure {
@@ -169,6 +170,7 @@ fn reading_figures(
                     dashed: r.run.controller == ControllerKind::OpenLoop,
                 })
                 .collect(),
+            machines: if case.imported.is_some() { &names } else { &[] },
         };
         let stem = out.join(format!("{}_{}{group}", case.name, reading.name()));
         written.extend(write_figure(&fig, &stem)?);

@@ -112,7 +112,7 @@ fn bad_network_sections_are_named() {
             "positive",
         ),
         (
-            text.replace("[network]", "omega0 = 377.0\n[network]"),
+            text.replace("\n[network]\n", "\nomega0 = 377.0\n[network]\n"),
             "`omega0`",
             "comes from the [network] files",
         ),
@@ -186,4 +186,39 @@ fn sweeps_and_ccts_run_on_an_imported_network() {
         systems::analysis::case_cct(&case, &prepared, ControllerKind::OpenLoop, None, &options).unwrap();
     println!("kundur_gencls open-loop CCT: {:?} ({:?})", cct.cct, cct.status);
     assert!(cct.runs() > 3);
+}
+
+/// `pgdsl simulate` on a network of many machines prints one line per run, naming machines.
+#[test]
+fn simulate_names_the_machines_of_a_network() {
+    let out_dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("networks/simulate_ieee39");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pgdsl"))
+        .args(["simulate", scenario("ieee39").to_str().unwrap(), "--out"])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(out.status.success(), "{stdout}");
+    let case = Case::load(&scenario("ieee39")).unwrap();
+    let names: Vec<&str> = case.machines.iter().map(|m| m.name.as_str()).collect();
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("single   open_loop"))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    let fields: Vec<&str> = line.split_whitespace().collect();
+    // reading, controller, verdict (2 or 3 words), worst machine, …: no slash-joined lists.
+    assert!(!line.contains('/'), "{line}");
+    if fields[2] == "lost" {
+        assert!(names.contains(&fields[3]), "{line}");
+        assert!(names.contains(&fields[5]), "{line}");
+    } else {
+        assert!(names.contains(&fields[4]), "{line}");
+    }
+    assert!(stdout.contains("10 machines; dd = delta - delta0, angles relative to the centre of inertia"));
+    let svg = std::fs::read_to_string(out_dir.join("ieee39_single.svg")).unwrap();
+    let named = names
+        .iter()
+        .filter(|n| svg.lines().any(|l| l.trim() == **n))
+        .count();
+    assert_eq!(named, pgdsl_suite::plot::MAX_DRAWN);
 }

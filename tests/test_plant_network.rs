@@ -194,11 +194,9 @@ fn bad_network_data_is_rejected_with_names() {
     let b1 = nb.add_bus("1").unwrap();
     assert!(matches!(nb.add_bus("1"), Err(NetworkError::InvalidBus { .. })));
     let inf = nb.add_infinite_bus("inf", 1.0, 0.0).unwrap();
-    let err = nb
-        .add_line(LineData::reactance("bad", b1, inf, -0.5))
-        .unwrap_err();
+    let err = nb.add_line(LineData::reactance("bad", b1, inf, 0.0)).unwrap_err();
     assert!(
-        err.to_string().contains("`bad`") && err.to_string().contains("positive"),
+        err.to_string().contains("`bad`") && err.to_string().contains("non-zero"),
         "{err}"
     );
     let err = nb.add_line(LineData::reactance("loop", b1, b1, 0.5)).unwrap_err();

@@ -35,7 +35,7 @@ fn trace(n: usize, coi: bool) -> Trace {
     tr
 }
 
-fn draw(name: &str, trace: &Trace) -> String {
+fn draw(name: &str, trace: &Trace, machines: &[String]) -> String {
     let stem = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
     let figure = Figure {
         title: name.into(),
@@ -46,6 +46,7 @@ fn draw(name: &str, trace: &Trace) -> String {
             trace,
             dashed: false,
         }],
+        machines,
     };
     let [png, svg] = write_figure(&figure, &stem).unwrap();
     assert!(std::fs::metadata(png).unwrap().len() > 0);
@@ -61,7 +62,8 @@ fn has_label(svg: &str, machine: usize) -> bool {
 #[test]
 fn many_machines_draw_the_largest_excursions_over_an_envelope() {
     let tr = trace(12, true);
-    let svg = draw("many_machines", &tr);
+    let names: Vec<String> = (1..=12).map(|i| format!("{i}_1")).collect();
+    let svg = draw("many_machines", &tr, &names);
     assert!(
         svg.contains("all 12 machines (min–max)"),
         "legend names the envelope"
@@ -69,20 +71,20 @@ fn many_machines_draw_the_largest_excursions_over_an_envelope() {
     assert!(svg.contains(&format!("the {MAX_DRAWN} of largest angle excursion (rel. COI)")));
     assert!(svg.contains("relative to the centre of inertia"));
     // The eight largest swings are machines 5..=12; machines 1..=4 are only in the envelope.
+    // Each drawn line is named at its end by the machine's name; the legend holds the envelope.
+    let named = |i: usize| svg.lines().any(|l| l.trim() == format!("{i}_1"));
     for i in 5..=12 {
-        assert!(has_label(&svg, i), "gen {i} drawn");
+        assert!(named(i), "machine {i}_1 drawn and named");
     }
     for i in 1..=4 {
-        assert!(
-            !svg.contains(&format!(">gen {i} — open loop<")),
-            "gen {i} not drawn"
-        );
+        assert!(!named(i), "machine {i}_1 not drawn");
     }
+    assert!(!svg.contains("— open loop<") && !(1..=12).any(|i| has_label(&svg, i)));
 }
 
 #[test]
 fn two_machines_draw_every_machine_without_envelope() {
-    let svg = draw("two_machines", &trace(2, false));
+    let svg = draw("two_machines", &trace(2, false), &[]);
     assert!(has_label(&svg, 1) && has_label(&svg, 2));
     assert!(!svg.contains("min–max"));
     assert!(!svg.contains("centre of inertia"));

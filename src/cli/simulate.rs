@@ -134,17 +134,20 @@ fn run_report<'a>(case: &'a Case, d: &'a RunOutput) -> RunReport<'a> {
     }
 }
 
-fn verdict(run: &Run) -> String {
-    let m = &run.metrics;
-    match &m.lost_synchronism {
-        Some(l) => format!("lost g{} {:.3}s", l.machine + 1, l.t),
-        None if m.settled => "held, settled".into(),
-        None => "held, unsettled".into(),
+/// The verdict, naming a lost machine of an imported network by its name (`lost 31_1 …`).
+fn verdict(case: &Case, run: &Run) -> String {
+    if case.imported.is_some() {
+        run.metrics.verdict_naming(|k| case.machines[k].name.clone())
+    } else {
+        run.metrics.verdict()
     }
 }
 
 fn table(out: &mut impl Write, case: &Case, done: &[RunOutput]) -> Result<(), CliError> {
     writeln!(out, "{} ({})", case.title, case.source.display())?;
+    if case.machines.len() > 2 {
+        return many_machine_table(out, case, done);
+    }
     writeln!(
         out,
         "{:<8} {:<10} {:<16} {:>14} {:>13} {:>13} {:>9} {:>11} {:>8}",
@@ -173,7 +176,7 @@ fn table(out: &mut impl Write, case: &Case, done: &[RunOutput]) -> Result<(), Cl
             "{:<8} {:<10} {:<16} {:>14} {:>13} {:>13} {:>9} {:>11} {:>8.1}",
             d.run.reading.name(),
             d.run.controller.name(),
-            verdict(&d.run),
+            verdict(case, &d.run),
             per_machine(delta0_deg(d), 2),
             per_machine(m.machines.iter().map(|x| x.max_abs_delta_dev_deg), 1),
             per_machine(m.machines.iter().map(|x| x.max_abs_omega), 2),
@@ -187,6 +190,66 @@ fn table(out: &mut impl Write, case: &Case, done: &[RunOutput]) -> Result<(), Cl
     writeln!(
         out,
         "dd = delta - delta0; a/b = machine 1/machine 2; held = no |dd| > {} deg within the horizon; lim s: time on the input limit",
+        case.options.sync_loss_threshold_deg
+    )?;
+    Ok(())
+}
+
+/// One line per run for a network of many machines: the machine of the largest angle
+/// excursion and the extremes over all machines, instead of a value per machine (the JSON
+/// report and the CSV keep every machine).
+fn many_machine_table(out: &mut impl Write, case: &Case, done: &[RunOutput]) -> Result<(), CliError> {
+    writeln!(
+        out,
+        "{:<8} {:<10} {:<18} {:>10} {:>11} {:>13} {:>9} {:>9} {:>8}",
+        "reading",
+        "controller",
+        "verdict",
+        "worst",
+        "max|dd| deg",
+        "max|w| rad/s",
+        "settle s",
+        "max lim s",
+        "wall ms"
+    )?;
+    for d in done {
+        let m = &d.run.metrics;
+        let worst = m
+            .machines
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.max_abs_delta_dev_deg.total_cmp(&b.1.max_abs_delta_dev_deg));
+        let max_of =
+            |f: fn(&systems::plant::MachineMetrics) -> f64| m.machines.iter().map(f).fold(0.0, f64::max);
+        let lim = match case.control_loop {
+            ControlLoop::Excitation => max_of(|x| x.time_on_field_limit),
+            ControlLoop::SteamValve => max_of(|x| x.time_on_valve_position_limit),
+        };
+        writeln!(
+            out,
+            "{:<8} {:<10} {:<18} {:>10} {:>11.1} {:>13.2} {:>9} {:>9.2} {:>8.1}",
+            d.run.reading.name(),
+            d.run.controller.name(),
+            verdict(case, &d.run),
+            worst.map_or("-", |(k, _)| case.machines[k].name.as_str()),
+            worst.map_or(0.0, |(_, x)| x.max_abs_delta_dev_deg),
+            max_of(|x| x.max_abs_omega),
+            m.settling_time
+                .filter(|_| m.settled)
+                .map_or("-".into(), |s| format!("{s:.2}")),
+            lim,
+            d.run.wall_time_s * 1e3
+        )?;
+    }
+    let frame = if done.iter().any(|d| d.run.result.trace.coi.is_some()) {
+        "relative to the centre of inertia"
+    } else {
+        "relative to the infinite bus"
+    };
+    writeln!(
+        out,
+        "{} machines; dd = delta - delta0, angles {frame}; worst = the machine of largest max|dd|; held = no |dd| > {} deg within the horizon; every machine is in the JSON report and the CSV",
+        case.machines.len(),
         case.options.sync_loss_threshold_deg
     )?;
     Ok(())

@@ -72,8 +72,14 @@ impl RunMetrics {
     /// `held, settled` or `held, unsettled` — "held" meaning through the horizon `t_final`,
     /// not beyond it.
     pub fn verdict(&self) -> String {
+        self.verdict_naming(|k| format!("g{}", k + 1))
+    }
+
+    /// [`verdict`](Self::verdict) with the lost machine called `name(index)`, e.g. by its
+    /// network name: `lost 31_1 1.599s`.
+    pub fn verdict_naming(&self, name: impl Fn(usize) -> String) -> String {
         match &self.lost_synchronism {
-            Some(l) => format!("lost g{} {:.3}s", l.machine + 1, l.t),
+            Some(l) => format!("lost {} {:.3}s", name(l.machine), l.t),
             None if self.settled => "held, settled".into(),
             None => "held, unsettled".into(),
         }

@@ -252,14 +252,17 @@ impl NetworkBuilder {
     }
 
     /// Sets the shunt admittance `g + j b` of an existing bus.
+    ///
+    /// `g` may be negative: a load that injects power (a negative load, as standard files use
+    /// for small generation without a dynamic model) becomes a negative conductance.
     pub fn set_shunt(&mut self, bus: BusId, g: f64, b: f64) -> Result<(), NetworkError> {
         let entry = self.buses.get_mut(bus.0).ok_or(NetworkError::UnknownBus {
             what: format!("bus index {}", bus.0),
         })?;
-        if !(g.is_finite() && b.is_finite() && g >= 0.0) {
+        if !(g.is_finite() && b.is_finite()) {
             return Err(NetworkError::InvalidBus {
                 bus: entry.name.clone(),
-                problem: format!("shunt must be finite with g ≥ 0, got g = {g}, b = {b}"),
+                problem: format!("shunt must be finite, got g = {g}, b = {b}"),
             });
         }
         entry.shunt_g = g;
