@@ -4,6 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
+mod common;
+
 use systems::analysis::{prepare, simulate_case};
 use systems::cases::{Case, ControllerKind};
 
@@ -221,4 +223,81 @@ fn simulate_names_the_machines_of_a_network() {
         .filter(|n| svg.lines().any(|l| l.trim() == **n))
         .count();
     assert_eq!(named, pgdsl_suite::plot::MAX_DRAWN);
+}
+
+/// The check of the network code on an imported network: the Kundur system with classical
+/// machines, made lossless (R = 0, loads and shunts without conductance) and undamped
+/// (D = 0), conserves the transient energy of `common::energy` after a speed kick:
+/// `|ΔE|/E ≤ 1e-6` over 10 s. The transformers' taps and the line charging stay in.
+#[test]
+fn a_lossless_imported_network_conserves_the_transient_energy() {
+    use systems::imported::{ImportOptions, Imported};
+    use systems::plant::{MachineControl, MachineData, Plant, Scenario, SimOptions, simulate_from};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/networks/psse/kundur");
+    let (raw, dyr) = (root.join("kundur.raw"), root.join("kundur_gencls.dyr"));
+    let mut data = grid::read_network(&raw).unwrap();
+    for l in &mut data.lines {
+        (l.r, l.shunt_from.0, l.shunt_to.0) = (0.0, 0.0, 0.0);
+    }
+    for t in &mut data.transformers {
+        (t.r, t.shunt_from.0, t.shunt_to.0) = (0.0, 0.0, 0.0);
+    }
+    for s in &mut data.shunts {
+        s.g = 0.0;
+    }
+    // Without losses the generation must sum to zero: loads keep only their reactive part and
+    // the scheduled generators exchange power between the areas; the slack balances.
+    for l in &mut data.loads {
+        l.p = 0.0;
+    }
+    for (k, g) in data.generators.iter_mut().enumerate() {
+        g.pg = if k % 2 == 0 { 2.0 } else { -1.0 };
+    }
+    let dyr_data = grid::dyr::read_dyr(&dyr).unwrap();
+    let imported = Imported::from_data(&raw, data, &dyr, &dyr_data, &ImportOptions::default()).unwrap();
+    let undamped: Vec<MachineData> = imported
+        .plant
+        .machines()
+        .iter()
+        .map(|m| MachineData { d: 0.0, ..m.clone() })
+        .collect();
+    let plant = Plant::new(
+        imported.plant.network().clone(),
+        undamped,
+        imported.plant.omega0(),
+    )
+    .unwrap();
+    let op = plant.initialize_from_power_flow(&imported.terminals).unwrap();
+    let net = plant.reduce_intact().unwrap();
+    assert!(net.is_lossless(), "G = {}", net.g);
+    assert!((net.b.clone() - net.b.transpose()).amax() < 1e-12);
+    let p_m: Vec<f64> = op.machines.iter().map(|m| m.p_m0).collect();
+    assert!(p_m.iter().any(|p| p.abs() > 0.5), "power is transferred: {p_m:?}");
+    let kick = [3.0, -2.0, 1.5, -1.0];
+    let mut x0 = op.state.clone();
+    for (i, w) in kick.iter().enumerate() {
+        x0[i * 5 + 1] = *w;
+    }
+    let options = SimOptions {
+        rtol: 1e-12,
+        atol: 1e-12,
+        ..SimOptions::default()
+    };
+    let open: Vec<_> = (0..4).map(|_| MachineControl::open_loop()).collect();
+    let run = simulate_from(&plant, &op, &x0, &open, &Scenario::new(10.0), &options).unwrap();
+    assert!(run.is_stable(), "{:?}", run.outcome);
+    let energy = common::energy::TransientEnergy::new(&plant, &op, net.b.clone());
+    let (e0, worst) = energy.max_relative_drift(&run.trace, &kick);
+    let swing = run.trace.machines[0]
+        .delta_deg
+        .iter()
+        .map(|d| (d.to_radians() - op.machines[0].delta0).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "kundur, lossless: E(0) = {e0:.6e} p.u.·s, max |ΔE|/E(0) = {worst:.3e} over {} rows, swing of δ_1 {:.1}°",
+        run.trace.len(),
+        swing.to_degrees()
+    );
+    assert!(swing > 0.05 && e0 > 0.0);
+    assert!(worst <= 1e-6, "{worst:e}");
 }

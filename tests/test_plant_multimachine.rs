@@ -17,6 +17,9 @@ use systems::plant::{
     closed_loop_derivative, run_metrics, simulate, simulate_from,
 };
 
+mod common;
+use common::energy::TransientEnergy;
+
 type C64 = Complex<f64>;
 
 const OMEGA0: f64 = 314.159;
@@ -552,19 +555,9 @@ fn classical_transient_energy_is_conserved() {
     for (i, w) in [3.0, -2.0, 1.5, -1.0].iter().enumerate() {
         x0[i * 5 + 1] = *w;
     }
-    let h: Vec<f64> = plant.machines().iter().map(|m| m.h).collect();
     let e_q: Vec<f64> = op.machines.iter().map(|m| m.e_q_prime0).collect();
     let d0: Vec<f64> = op.machines.iter().map(|m| m.delta0).collect();
-    let energy = |delta: &[f64], omega: &[f64]| {
-        let mut v = 0.0;
-        for i in 0..4 {
-            v += h[i] / OMEGA0 * omega[i] * omega[i] - p_m[i] * (delta[i] - d0[i]);
-            for j in i + 1..4 {
-                v -= e_q[i] * e_q[j] * net.b[(i, j)] * ((delta[i] - delta[j]).cos() - (d0[i] - d0[j]).cos());
-            }
-        }
-        v
-    };
+    let energy = TransientEnergy::new(&plant, &op, net.b.clone());
     let options = SimOptions {
         rtol: 1e-12,
         atol: 1e-12,
@@ -573,18 +566,9 @@ fn classical_transient_energy_is_conserved() {
     let open: Vec<_> = (0..4).map(|_| MachineControl::open_loop()).collect();
     let run = simulate_from(&plant, &op, &x0, &open, &Scenario::new(10.0), &options).unwrap();
     assert!(run.is_stable(), "{:?}", run.outcome);
-    let e0 = energy(&d0, &[3.0, -2.0, 1.5, -1.0]);
+    let (e0, worst) = energy.max_relative_drift(&run.trace, &[3.0, -2.0, 1.5, -1.0]);
     assert!(e0 > 0.0);
-    let mut worst: f64 = 0.0;
     for k in 0..run.trace.len() {
-        let delta: Vec<f64> = run
-            .trace
-            .machines
-            .iter()
-            .map(|m| m.delta_deg[k].to_radians())
-            .collect();
-        let omega: Vec<f64> = run.trace.machines.iter().map(|m| m.omega[k]).collect();
-        worst = worst.max((energy(&delta, &omega) - e0).abs() / e0);
         for (m, e) in run.trace.machines.iter().zip(&e_q) {
             assert_eq!(m.e_q_prime[k], *e, "classical: E'_q is held exactly");
         }

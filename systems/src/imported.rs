@@ -99,8 +99,23 @@ impl Imported {
         }
         let data = grid::read_network(network)?;
         let dyr = grid::dyr::read_dyr(dynamics)?;
+        Self::from_data(network, data, dynamics, &dyr, options)
+    }
+
+    /// Builds the plant from network and dynamic data already read (`network` and `dynamics`
+    /// name their files in errors), e.g. a network edited after reading it.
+    pub fn from_data(
+        network: &Path,
+        data: grid::Network,
+        dynamics: &Path,
+        dyr: &grid::dyr::DyrData,
+        options: &ImportOptions,
+    ) -> Result<Self, ImportError> {
+        if !(options.frequency_hz.is_finite() && options.frequency_hz > 0.0) {
+            return Err(ImportError::Frequency(options.frequency_hz));
+        }
         let infinite: Vec<(usize, &str)> = options.infinite.iter().map(|(b, i)| (*b, i.as_str())).collect();
-        let machines = grid::machines::reduce(&data, &dyr, &infinite)?;
+        let machines = grid::machines::reduce(&data, dyr, &infinite)?;
         let flow = powerflow::solve(&data, &options.power_flow)?;
         let net_err = |source| ImportError::Network {
             file: network.to_path_buf(),

@@ -2,6 +2,8 @@
 //! and the generic gradient and dissipation checks (`pgdsl::verify`).
 #![allow(dead_code)]
 
+pub mod energy;
+
 use std::f64::consts::FRAC_PI_2;
 
 use pgdsl::{Design, Designed, Model, Subsystem, Weighting, interconnect, verify};
