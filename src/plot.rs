@@ -335,16 +335,16 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &Figure<'_>) 
                     .unwrap_or_else(|| format!("gen {}", i + 1));
                 // With many machines the legend holds only the envelope: each drawn line
                 // carries its machine's name at its end instead, so no legend hides the data.
-                if n > MAX_DRAWN {
-                    if let Some(&(t, v)) = points.last() {
-                        chart
-                            .draw_series(std::iter::once(Text::new(
-                                name.clone(),
-                                (t, v),
-                                (FAMILY, 13).into_font().color(&line_colour),
-                            )))
-                            .map_err(err)?;
-                    }
+                if n > MAX_DRAWN
+                    && let Some(&(t, v)) = points.last()
+                {
+                    chart
+                        .draw_series(std::iter::once(Text::new(
+                            name.clone(),
+                            (t, v),
+                            (FAMILY, 13).into_font().color(&line_colour),
+                        )))
+                        .map_err(err)?;
                 }
                 let label = format!("{name} — {}", run.label);
                 let in_legend = k == 0 && n <= MAX_DRAWN;

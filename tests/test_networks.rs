@@ -201,7 +201,7 @@ fn simulate_names_the_machines_of_a_network() {
         .unwrap();
     let stdout = String::from_utf8(out.stdout).unwrap();
     assert!(out.status.success(), "{stdout}");
-    let case = Case::load(&scenario("ieee39")).unwrap();
+    let case = Case::load(scenario("ieee39")).unwrap();
     let names: Vec<&str> = case.machines.iter().map(|m| m.name.as_str()).collect();
     let line = stdout
         .lines()

@@ -242,7 +242,6 @@ fn plant_network(
             r: l.r,
             x: l.x,
             b_charging: l.b,
-            ..LineData::reactance("", BusId(0), BusId(0), 1.0)
         };
         nb.add_line(line)?;
     }
@@ -254,7 +253,6 @@ fn plant_network(
             r: t.r,
             x: t.x,
             b_charging: t.b,
-            ..LineData::reactance("", BusId(0), BusId(0), 1.0)
         };
         let ratio = Transformer {
             tap: t.tap,
