@@ -7,4 +7,5 @@ pub mod controllers;
 pub mod design_file;
 pub mod imported;
 pub mod models;
+pub mod number;
 pub mod plant;
