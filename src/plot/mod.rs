@@ -24,7 +24,11 @@ use std::borrow::Cow;
 
 use systems::plant::{MachineTrace, Trace};
 
-static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+mod heat;
+
+pub use heat::{HeatMap, HeatPanel, HeatScale, write_heat_map};
+
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 const SIZE: (u32, u32) = (1400, 1000);
 
@@ -126,8 +130,13 @@ fn register_fonts() {
 /// Writes `<stem>.png` and `<stem>.svg`; returns their paths.
 pub fn write_figure(figure: &Figure<'_>, stem: &Path) -> Result<[PathBuf; 2], PlotError> {
     register_fonts();
-    let png = stem.with_extension("png");
-    let svg = stem.with_extension("svg");
+    // Appended, not `with_extension`: a stem may contain a dot (`case.v2_single`).
+    let with = |ext: &str| {
+        let mut p = stem.as_os_str().to_owned();
+        p.push(ext);
+        PathBuf::from(p)
+    };
+    let (png, svg) = (with(".png"), with(".svg"));
     let fail = |path: &Path, message: String| PlotError {
         path: path.to_path_buf(),
         message,
@@ -252,9 +261,18 @@ fn y_range(figure: &Figure<'_>, panel: &Panel) -> (f64, f64) {
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
+    // A run that blew up is drawn clipped at ±DRAWN_LIMIT, so that the padded range and its
+    // span stay finite (a tick search on an infinite range does not end).
+    let (lo, hi) = (
+        lo.clamp(-DRAWN_LIMIT, DRAWN_LIMIT),
+        hi.clamp(-DRAWN_LIMIT, DRAWN_LIMIT),
+    );
     let pad = ((hi - lo) * 0.05).max(1e-3 * hi.abs().max(1.0));
     (lo - pad, hi + pad)
 }
+
+/// The largest magnitude a figure's value axis shows.
+const DRAWN_LIMIT: f64 = 1e300;
 
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &Figure<'_>) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
@@ -355,234 +373,6 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, figure: &Figure<'_>) 
                 .border_style(BLACK)
                 .draw()
                 .map_err(err)?;
-        }
-    }
-    Ok(())
-}
-
-/// How the cells of a heat map are coloured.
-#[derive(Debug, Clone, PartialEq)]
-pub enum HeatScale {
-    /// 1 = stable (green), 0 = unstable (red).
-    Verdict,
-    /// A continuous value on `[min, max]` (viridis-like), with a colour bar labelled `label`;
-    /// `saturated_at`: values at or above it are marked "≥" (e.g. a CCT at the search's upper
-    /// bound).
-    Continuous {
-        label: String,
-        min: f64,
-        max: f64,
-        saturated_at: Option<f64>,
-    },
-}
-
-/// One panel of a heat map: its values row-major over (y, x); `None` is a failed cell (grey).
-#[derive(Debug, Clone, PartialEq)]
-pub struct HeatPanel {
-    pub title: String,
-    pub values: Vec<Option<f64>>,
-}
-
-/// A heat map: panels side by side over the same grid.
-#[derive(Debug, Clone, PartialEq)]
-pub struct HeatMap<'a> {
-    pub title: String,
-    pub x_label: String,
-    pub y_label: String,
-    pub x: &'a [f64],
-    pub y: &'a [f64],
-    pub scale: HeatScale,
-    pub panels: Vec<HeatPanel>,
-}
-
-const PANEL_SIZE: (u32, u32) = (720, 680);
-const BAR_WIDTH: u32 = 170;
-const FAILED: RGBColor = RGBColor(200, 200, 200);
-
-/// Cell edges around grid values: midpoints inside, half a step outside.
-fn edges(v: &[f64]) -> Vec<f64> {
-    match v {
-        [] => vec![0.0, 1.0],
-        [only] => {
-            let h = 0.05 * only.abs().max(1.0);
-            vec![only - h, only + h]
-        }
-        _ => {
-            let n = v.len();
-            let mut e = Vec::with_capacity(n + 1);
-            e.push(v[0] - 0.5 * (v[1] - v[0]));
-            e.extend(v.windows(2).map(|w| 0.5 * (w[0] + w[1])));
-            e.push(v[n - 1] + 0.5 * (v[n - 1] - v[n - 2]));
-            e
-        }
-    }
-}
-
-/// A viridis-like colour map on `t ∈ [0, 1]`.
-fn viridis(t: f64) -> RGBColor {
-    const STOPS: [(f64, [f64; 3]); 5] = [
-        (0.0, [68.0, 1.0, 84.0]),
-        (0.25, [59.0, 82.0, 139.0]),
-        (0.5, [33.0, 145.0, 140.0]),
-        (0.75, [94.0, 201.0, 98.0]),
-        (1.0, [253.0, 231.0, 37.0]),
-    ];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
-    let k = STOPS
-        .iter()
-        .rposition(|(s, _)| *s <= t)
-        .unwrap_or(0)
-        .min(STOPS.len() - 2);
-    let ((t0, a), (t1, b)) = (STOPS[k], STOPS[k + 1]);
-    let f = (t - t0) / (t1 - t0);
-    let c = |i: usize| (a[i] + f * (b[i] - a[i])).round() as u8;
-    RGBColor(c(0), c(1), c(2))
-}
-
-fn cell_colour(scale: &HeatScale, v: Option<f64>) -> RGBColor {
-    match (scale, v) {
-        (_, None) => FAILED,
-        (HeatScale::Verdict, Some(v)) if v >= 0.5 => RGBColor(70, 165, 90),
-        (HeatScale::Verdict, Some(_)) => RGBColor(205, 65, 55),
-        (HeatScale::Continuous { min, max, .. }, Some(v)) => {
-            let span = if max > min { max - min } else { 1.0 };
-            viridis((v - min) / span)
-        }
-    }
-}
-
-/// Writes the heat map as a PNG at `path`.
-pub fn write_heat_map(map: &HeatMap<'_>, path: &Path) -> Result<PathBuf, PlotError> {
-    register_fonts();
-    let n = map.panels.len().max(1) as u32;
-    let size = (PANEL_SIZE.0 * n + BAR_WIDTH, PANEL_SIZE.1);
-    let fail = |message: String| PlotError {
-        path: path.to_path_buf(),
-        message,
-    };
-    let root = BitMapBackend::new(path, size).into_drawing_area();
-    draw_heat_map(&root, map).map_err(fail)?;
-    root.present().map_err(|e| fail(e.to_string()))?;
-    Ok(path.to_path_buf())
-}
-
-fn draw_heat_map<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, map: &HeatMap<'_>) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    root.fill(&WHITE).map_err(err)?;
-    let root = root.titled(&map.title, (FAMILY, 24)).map_err(err)?;
-    let width = root.dim_in_pixel().0;
-    let (panels_area, bar_area) = root.split_horizontally(width.saturating_sub(BAR_WIDTH));
-    let (xe, ye) = (edges(map.x), edges(map.y));
-    let nx = map.x.len();
-    for (area, panel) in panels_area
-        .split_evenly((1, map.panels.len().max(1)))
-        .iter()
-        .zip(&map.panels)
-    {
-        let mut chart = ChartBuilder::on(area)
-            .caption(&panel.title, (FAMILY, 20))
-            .margin(14)
-            .x_label_area_size(46)
-            .y_label_area_size(64)
-            .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(map.x_label.as_str())
-            .y_desc(map.y_label.as_str())
-            .label_style((FAMILY, 14))
-            .axis_desc_style((FAMILY, 15))
-            .draw()
-            .map_err(err)?;
-        let cells = panel
-            .values
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| k / nx.max(1) < map.y.len())
-            .map(|(k, v)| {
-                let (ix, iy) = (k % nx, k / nx);
-                Rectangle::new(
-                    [(xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1])],
-                    cell_colour(&map.scale, *v).filled(),
-                )
-            });
-        chart.draw_series(cells).map_err(err)?;
-        if let HeatScale::Continuous {
-            saturated_at: Some(top),
-            ..
-        } = &map.scale
-        {
-            let marks = panel
-                .values
-                .iter()
-                .enumerate()
-                .filter(|(_, v)| v.is_some_and(|v| v >= *top))
-                .map(|(k, _)| {
-                    let (ix, iy) = (k % nx, k / nx);
-                    let centre = (0.5 * (xe[ix] + xe[ix + 1]), 0.5 * (ye[iy] + ye[iy + 1]));
-                    Text::new("≥", centre, (FAMILY, 12).into_font().color(&BLACK))
-                });
-            chart.draw_series(marks).map_err(err)?;
-        }
-    }
-    draw_bar(&bar_area, &map.scale).map_err(err)
-}
-
-/// The colour bar (continuous) or the legend (verdict), with the failed-cell grey.
-fn draw_bar<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    scale: &HeatScale,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let style = (FAMILY, 14).into_font();
-    let swatch = |area: &DrawingArea<DB, Shift>, y: i32, colour: RGBColor, label: &str| {
-        area.draw(&Rectangle::new([(10, y), (32, y + 18)], colour.filled()))?;
-        area.draw(&Text::new(label.to_string(), (38, y + 2), style.clone()))
-    };
-    match scale {
-        HeatScale::Verdict => {
-            swatch(area, 80, cell_colour(scale, Some(1.0)), "stable")?;
-            swatch(area, 110, cell_colour(scale, Some(0.0)), "unstable")?;
-            swatch(area, 140, FAILED, "failed")?;
-        }
-        HeatScale::Continuous {
-            label,
-            min,
-            max,
-            saturated_at,
-        } => {
-            let (lo, hi) = if max > min {
-                (*min, *max)
-            } else {
-                (*min, *min + 1.0)
-            };
-            let (_, h) = area.dim_in_pixel();
-            let (top, bottom) = (70, h as i32 - 120);
-            let steps = 100;
-            for k in 0..steps {
-                let t = k as f64 / steps as f64;
-                let y0 = bottom - ((bottom - top) as f64 * (t + 1.0 / steps as f64)) as i32;
-                let y1 = bottom - ((bottom - top) as f64 * t) as i32;
-                area.draw(&Rectangle::new([(14, y0), (40, y1)], viridis(t).filled()))?;
-            }
-            for k in 0..=4 {
-                let t = k as f64 / 4.0;
-                let y = bottom - ((bottom - top) as f64 * t) as i32;
-                area.draw(&Text::new(
-                    format!("{:.3}", lo + t * (hi - lo)),
-                    (46, y - 7),
-                    style.clone(),
-                ))?;
-            }
-            area.draw(&Text::new(label.clone(), (10, top - 40), style.clone()))?;
-            swatch(area, bottom + 20, FAILED, "failed")?;
-            if saturated_at.is_some() {
-                area.draw(&Text::new(
-                    "≥: at the upper bound".to_string(),
-                    (10, bottom + 50),
-                    style.clone(),
-                ))?;
-            }
         }
     }
     Ok(())
