@@ -5,6 +5,8 @@
 //! Figs 2–6 (`<name>_<reading>.png`, `.svg`; the idealized valve law in a figure of its own,
 //! `<name>_<reading>_ideal.*`), the open loop dashed in every figure. `pgdsl simulate` and the
 //! paper's cases (`examples/paper_cases`) are this one function with their own reports.
+//! The files are written all or nothing (`crate::output`): a failure in a later reading or
+//! controller leaves the output directory as it was.
 
 use std::fs::File;
 use std::io::{self, BufWriter};
@@ -17,6 +19,7 @@ use systems::cases::{Case, ControlLoop, ControllerKind, FaultPlace, LineReading}
 use systems::design_file::DesignedLoop;
 use systems::plant::OperatingPoint;
 
+use crate::output::{OutputError, Staged};
 use crate::plot::{ControlSignal, Figure, FigureRun, PlotError, write_figure};
 
 /// What [`run_scenario`] writes besides the CSV traces.
@@ -54,10 +57,14 @@ pub enum ScenarioError {
     Plot(#[from] PlotError),
     #[error("{}: cannot write: {source}", path.display())]
     File { path: PathBuf, source: io::Error },
+    #[error(transparent)]
+    Output(#[from] OutputError),
 }
 
-/// Runs `case` and writes its files into `out` (which must exist).
+/// Runs `case` and writes its files into `out` (which must exist): all of them, or on an
+/// error none (`crate::output`).
 pub fn run_scenario(case: &Case, out: &Path, outputs: Outputs) -> Result<ScenarioOutput, ScenarioError> {
+    let mut staged = Staged::new(out)?;
     let design = design(case, &case.controller.run)?;
     let mut runs: Vec<RunOutput> = Vec::new();
     let mut figures = Vec::new();
@@ -65,12 +72,20 @@ pub fn run_scenario(case: &Case, out: &Path, outputs: Outputs) -> Result<Scenari
         let prepared = prepare(case, reading).map_err(AnalysisError::from)?;
         let first = runs.len();
         for &kind in &case.controller.run {
-            runs.push(run_one(case, &prepared, kind, design.as_ref(), out, outputs)?);
+            runs.push(run_one(
+                case,
+                &prepared,
+                kind,
+                design.as_ref(),
+                &mut staged,
+                outputs,
+            )?);
         }
         if outputs.figures {
-            figures.extend(reading_figures(case, reading, &runs[first..], out)?);
+            figures.extend(reading_figures(case, reading, &runs[first..], &mut staged)?);
         }
     }
+    staged.commit()?;
     Ok(ScenarioOutput {
         design,
         runs,
@@ -83,7 +98,7 @@ fn run_one(
     prepared: &Prepared,
     kind: ControllerKind,
     design: Option<&DesignedLoop>,
-    out: &Path,
+    staged: &mut Staged,
     outputs: Outputs,
 ) -> Result<RunOutput, ScenarioError> {
     let run = simulate_case(case, prepared, kind, design, true)?;
@@ -94,13 +109,12 @@ fn run_one(
         kind.name()
     );
     // Imported machines are named by bus and id (`30_1`): the columns say which is which.
-    let csv = match &case.imported {
-        None => write_file(&out.join(name), |w| run.result.trace.write_csv(w))?,
+    let path = staged.path(&name);
+    match &case.imported {
+        None => write_file(&path, |w| run.result.trace.write_csv(w))?,
         Some(_) => {
             let names: Vec<&str> = case.machines.iter().map(|m| m.name.as_str()).collect();
-            write_file(&out.join(name), |w| {
-                run.result.trace.write_csv_with_names(w, &names)
-            })?
+            write_file(&path, |w| run.result.trace.write_csv_with_names(w, &names))?
         }
     };
     let certificate = if outputs.certificate {
@@ -111,7 +125,7 @@ fn run_one(
     Ok(RunOutput {
         op: prepared.op.clone(),
         run,
-        csv,
+        csv: staged.final_path(&name),
         certificate,
     })
 }
@@ -131,7 +145,7 @@ fn reading_figures(
     case: &Case,
     reading: LineReading,
     runs: &[RunOutput],
-    out: &Path,
+    staged: &mut Staged,
 ) -> Result<Vec<PathBuf>, ScenarioError> {
     let suffix = |kind: ControllerKind| match kind {
         ControllerKind::DerivedIdeal => "_ideal",
@@ -170,8 +184,12 @@ fn reading_figures(
                 })
                 .collect(),
         };
-        let stem = out.join(format!("{}_{}{group}", case.name, reading.name()));
-        written.extend(write_figure(&fig, &stem)?);
+        let stem = format!("{}_{}{group}", case.name, reading.name());
+        for ext in ["png", "svg"] {
+            staged.path(&format!("{stem}.{ext}"));
+        }
+        let files = write_figure(&fig, &staged.staging_dir().join(&stem))?;
+        written.extend(files.iter().map(|f| staged.final_of(f)));
     }
     Ok(written)
 }
