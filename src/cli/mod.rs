@@ -4,6 +4,7 @@
 pub mod cct;
 pub mod design;
 pub mod powerflow;
+mod progress;
 pub mod simulate;
 pub mod sweep;
 

@@ -1,17 +1,21 @@
 //! `pgdsl sweep <sweep.toml> [--threads N] [--out DIR] [--json]`: the grid of a sweep file,
-//! in parallel, with a progress bar on a terminal; `<name>.csv` and a heat map per reading
-//! (`<name>_<reading>.png`, the controllers side by side).
+//! in parallel; first the number of cells and simulations, then an estimate of the time from
+//! the first cells, then a bar on a terminal or a line per few percent otherwise
+//! (`super::progress`); `<name>.csv` and a heat map per reading (`<name>_<reading>.png`, the
+//! controllers side by side).
 
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
+use pgdsl_suite::output::Staged;
 use pgdsl_suite::plot::{HeatMap, HeatPanel, HeatScale, write_heat_map};
+use pgdsl_suite::scenario::ScenarioError;
 use serde::Serialize;
 use systems::analysis::{CctStatus, CellOutcome, Metric, Sweep, SweepResult};
 
+use super::progress::{Plan, Progress};
 use super::{CliError, output_dir, write_file};
 
 /// The most worker threads per core `--threads` accepts.
@@ -57,21 +61,23 @@ pub fn run(args: &SweepArgs, out: &mut impl Write) -> Result<(), CliError> {
     }
     let sweep = Sweep::load(&args.file)?;
     output_dir(&args.out)?;
-    let bar = ProgressBar::new(sweep.len() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} cells, {elapsed} elapsed, ~{eta} left")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    bar.set_prefix(sweep.name.clone());
-    let started = Instant::now();
-    let result = sweep.run(args.threads, &|| bar.inc(1))?;
-    let wall_time_s = started.elapsed().as_secs_f64();
-    bar.finish_and_clear();
     let threads = args.threads.unwrap_or_else(rayon_threads);
-    let csv = write_file(&args.out.join(format!("{}.csv", result.name)), |w| {
-        result.write_csv(w)
-    })?;
+    let progress = Progress::start(&Plan {
+        name: &sweep.name,
+        cells: sweep.len(),
+        runs_per_cell: runs_per_cell(&sweep),
+        threads,
+    });
+    let started = Instant::now();
+    let result = sweep.run(args.threads, &|| progress.cell_done());
+    progress.finish();
+    let result = result?;
+    let wall_time_s = started.elapsed().as_secs_f64();
+    // All or nothing: the CSV and every heat map, or (on an error) none of them.
+    let mut staged = Staged::new(&args.out).map_err(ScenarioError::from)?;
+    let csv_name = format!("{}.csv", result.name);
+    write_file(&staged.path(&csv_name), |w| result.write_csv(w))?;
+    let csv = staged.final_path(&csv_name);
     let mut figures = Vec::new();
     for &reading in &result.readings {
         let panels = result
@@ -110,9 +116,11 @@ pub fn run(args: &SweepArgs, out: &mut impl Write) -> Result<(), CliError> {
             scale,
             panels,
         };
-        let path = args.out.join(format!("{}_{}.png", result.name, reading.name()));
-        figures.push(write_heat_map(&map, &path)?);
+        let name = format!("{}_{}.png", result.name, reading.name());
+        write_heat_map(&map, &staged.path(&name))?;
+        figures.push(staged.final_path(&name));
     }
+    staged.commit().map_err(ScenarioError::from)?;
     if args.json {
         let report = Report {
             result: &result,
@@ -135,6 +143,20 @@ pub fn run(args: &SweepArgs, out: &mut impl Write) -> Result<(), CliError> {
         names.join(", ")
     )?;
     Ok(())
+}
+
+/// Simulations per cell, at most: one for a verdict; for a CCT the scan's `scan + 1` and the
+/// bisection's halvings of a scan step down to the tolerance.
+fn runs_per_cell(sweep: &Sweep) -> usize {
+    match sweep.metric {
+        Metric::Stable => 1,
+        Metric::Cct => {
+            let o = &sweep.cct;
+            let halvings = (o.upper / o.scan as f64 / o.tolerance).log2().ceil();
+            // The bisection also ends on adjacent floats: at most 64 halvings of an f64.
+            o.scan + 1 + halvings.clamp(0.0, 64.0) as usize
+        }
+    }
 }
 
 /// The size of rayon's default pool (one thread per core).
