@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use super::error::CaseError;
 use super::settings::ControllerSettings;
 pub use crate::design_file::ControlLoop;
+use crate::number::Num;
 use crate::plant::{
     Disturbance, EventAction, Fault, InitError, LineData, LineId, MachineData, MetricsOptions, Network,
     OperatingPoint, Plant, Scenario, Setpoint, SimOptions, TerminalState,
@@ -229,20 +230,32 @@ impl Case {
                     format!(
                         "infeasible initialization of `{}` (p_m = {}, v_t = {}): {problem}",
                         self.machines[*machine].name,
-                        self.setpoints[*machine].p_m,
-                        self.setpoints[*machine].v_t
+                        Num(self.setpoints[*machine].p_m),
+                        Num(self.setpoints[*machine].v_t)
                     ),
+                ),
+                // What is wrong is the network, not the set-points: say so, naming the bus.
+                InitError::Unconnected { machine, bus, island } => (
+                    format!("machines[{machine}].bus"),
+                    format!(
+                        "machine `{}` sits on bus `{bus}`, which no line in service connects to an infinite bus (its island: {}): its angle has no reference",
+                        self.machines[*machine].name,
+                        island.join(", ")
+                    ),
+                ),
+                InitError::NoAngleReference => (
+                    "buses".to_string(),
+                    "no bus is an infinite bus (`[buses.infinite]`): the (P_m, V_t) set-points fix no angle reference; mark the slack or grid bus infinite, or give a [network] file (its power flow sets the angles)".to_string(),
                 ),
                 InitError::NoConvergence { .. }
                 | InitError::SingularJacobian { .. }
                 | InitError::SetpointCount { .. }
-                | InitError::NoAngleReference
                 | InitError::PowerFlowMismatch { .. } => {
                     let points: Vec<String> = self
                         .machines
                         .iter()
                         .zip(&self.setpoints)
-                        .map(|(m, s)| format!("`{}` p_m = {}, v_t = {}", m.name, s.p_m, s.v_t))
+                        .map(|(m, s)| format!("`{}` p_m = {}, v_t = {}", m.name, Num(s.p_m), Num(s.v_t)))
                         .collect();
                     (
                         "machines".to_string(),

@@ -1,5 +1,17 @@
 //! The control interface: small object-safe traits for the field and valve inputs, and how
 //! each machine's inputs are produced (held constant, continuous, or sampled-data).
+//!
+//! **Non-finite values.** A law is a plain function of the measurement: given a NaN or
+//! infinite measurement it returns whatever its arithmetic gives (the generated `control` of
+//! a `backstepping!` model propagates NaN: `control(NaN) = NaN`), and it is not asked to
+//! detect it. The plant keeps NaN away from the laws and reports it instead: the simulation
+//! and [`closed_loop_derivative`](super::closed_loop_derivative) reject a non-finite initial
+//! state, operating point, disturbance or time ([`SimError::NonFiniteInput`]), and a command
+//! that comes out non-finite from finite measurements stops the run with
+//! [`SimError::NonFinite`] naming the machine and the input.
+//!
+//! [`SimError::NonFiniteInput`]: super::SimError::NonFiniteInput
+//! [`SimError::NonFinite`]: super::SimError::NonFinite
 
 use super::measurement::LocalMeasurement;
 

@@ -3,6 +3,8 @@
 
 use thiserror::Error;
 
+use crate::number::Num;
+
 /// Bad network data or a topology that cannot be reduced.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum NetworkError {
@@ -26,7 +28,7 @@ pub enum NetworkError {
 
 /// A machine parameter outside its physical range.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("machine `{machine}`: parameter `{parameter}` = {value}: {problem}")]
+#[error("machine `{machine}`: parameter `{parameter}` = {}: {problem}", Num(*value))]
 pub struct MachineError {
     pub machine: String,
     pub parameter: &'static str,
@@ -39,7 +41,7 @@ pub struct MachineError {
 pub enum PlantError {
     #[error("the plant has no machines")]
     NoMachines,
-    #[error("ω0 must be positive and finite, got {0}")]
+    #[error("ω0 must be positive and finite, got {}", Num(*.0))]
     InvalidOmega0(f64),
     #[error("machine `{machine}` is attached to bus index {bus}, which does not exist")]
     UnknownMachineBus { machine: String, bus: usize },
@@ -70,6 +72,15 @@ pub enum InitError {
         "the network has no infinite bus: (P_m, V_t) set-points fix no angle reference and over-determine the power balance; initialize from a power-flow solution (Plant::initialize_from_power_flow)"
     )]
     NoAngleReference,
+    #[error(
+        "machine #{machine}: its bus `{bus}` has no path to an infinite bus through the lines in service (its island: {}), so its angle has no reference",
+        island.join(", ")
+    )]
+    Unconnected {
+        machine: usize,
+        bus: String,
+        island: Vec<String>,
+    },
     #[error(
         "machine #{machine}: the power flow does not match the plant's network: P_g = {p_given:.6} at the terminal bus, but the reduced network gives P_e = {p_network:.6} (loads must be the bus shunts of the plant's network)"
     )]
@@ -136,6 +147,10 @@ pub enum SimError {
     InvalidControl { machine: usize, problem: String },
     #[error("expected an initial state of length {expected}, got {got}")]
     StateLength { expected: usize, got: usize },
+    /// A state, disturbance, time or operating-point value given to the simulation is NaN or
+    /// infinite (`what` names it and its machine).
+    #[error("non-finite input: {what} = {value}")]
+    NonFiniteInput { what: String, value: f64 },
     #[error("network at t = {t} s: {source}")]
     Network { t: f64, source: NetworkError },
     #[error("non-finite {quantity} of machine #{machine} at t = {t} s")]

@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::error::InitError;
 use super::model::Plant;
-use super::network::ReducedNetwork;
+use super::network::{BusId, ReducedNetwork};
 use super::state::{MachineState, STATES_PER_MACHINE};
 
 /// Per-machine data the steady state is computed from.
@@ -80,6 +80,30 @@ impl Plant {
         self.initialize_with(setpoints, &InitOptions::default())
     }
 
+    /// Every machine's terminal bus reaches an infinite bus through the circuits in service:
+    /// a machine on an island without one has no angle reference, and Newton's method would
+    /// only report a singular Jacobian.
+    fn check_anchored(&self) -> Result<(), InitError> {
+        let net = self.network();
+        let infinite = net.infinite_buses();
+        for (i, m) in self.machines().iter().enumerate() {
+            let island = net.island(m.bus);
+            if island.iter().any(|b| infinite.contains(b)) {
+                continue;
+            }
+            let name = |b: &BusId| {
+                net.bus(*b)
+                    .map_or_else(|| format!("#{}", b.0), |b| b.name.clone())
+            };
+            return Err(InitError::Unconnected {
+                machine: i,
+                bus: name(&m.bus),
+                island: island.iter().map(name).collect(),
+            });
+        }
+        Ok(())
+    }
+
     /// The steady state on the intact network.
     pub fn initialize_with(
         &self,
@@ -107,6 +131,7 @@ impl Plant {
         if self.network().infinite_buses().is_empty() {
             return Err(InitError::NoAngleReference);
         }
+        self.check_anchored()?;
         let net = self.reduce_intact()?;
         let mut u = match &options.initial_guess {
             Some(guess) if guess.len() == n => {

@@ -54,7 +54,8 @@ impl MachineData {
         self.x_d_prime + self.x_t
     }
 
-    /// Checks every parameter against its physical range.
+    /// Checks every parameter against its physical range ([`PARAMETER_RANGES`],
+    /// [`reactance_order_problem`]).
     pub fn validate(&self) -> Result<(), MachineError> {
         let err = |parameter, value, problem| MachineError {
             machine: self.name.clone(),
@@ -62,7 +63,9 @@ impl MachineData {
             value,
             problem,
         };
-        let positive = [
+        // In the order of the messages: the positive parameters, then those that may be 0;
+        // x_d is checked against x'_d below, x_ad (optional) after it.
+        let values = [
             ("x_d_prime", self.x_d_prime),
             ("t_d0", self.t_d0),
             ("h", self.h),
@@ -71,25 +74,24 @@ impl MachineData {
             ("r", self.r),
             ("k_m", self.k_m),
             ("k_c", self.k_c),
+            ("x_t", self.x_t),
+            ("d", self.d),
+            ("k_e", self.k_e),
         ];
-        for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(err(name, v, "must be positive and finite"));
+        for (name, v) in values {
+            if let Some(range) = parameter_range(name)
+                && !range.holds(v)
+            {
+                return Err(err(name, v, range.problem()));
             }
         }
-        let non_negative = [("x_t", self.x_t), ("d", self.d), ("k_e", self.k_e)];
-        for (name, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(err(name, v, "must be non-negative and finite"));
-            }
-        }
-        if !(self.x_d.is_finite() && self.x_d >= self.x_d_prime) {
-            return Err(err("x_d", self.x_d, "must be finite and at least x'_d"));
+        if let Some(problem) = reactance_order_problem(self.x_d, self.x_d_prime) {
+            return Err(err("x_d", self.x_d, problem));
         }
         if let Some(x_ad) = self.x_ad
-            && !(x_ad.is_finite() && x_ad > 0.0)
+            && !Range::Positive.holds(x_ad)
         {
-            return Err(err("x_ad", x_ad, "must be positive and finite"));
+            return Err(err("x_ad", x_ad, Range::Positive.problem()));
         }
         if !self.field_limits.is_valid() {
             return Err(err(
@@ -111,4 +113,73 @@ impl MachineData {
             _ => 0.0,
         }
     }
+}
+
+/// The physical range of a machine parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Range {
+    /// Finite and `> 0`.
+    Positive,
+    /// Finite and `≥ 0`.
+    NonNegative,
+}
+
+impl Range {
+    pub fn holds(self, v: f64) -> bool {
+        v.is_finite()
+            && match self {
+                Range::Positive => v > 0.0,
+                Range::NonNegative => v >= 0.0,
+            }
+    }
+
+    /// The requirement, as a design file states it (`finite and > 0`).
+    pub fn requirement(self) -> &'static str {
+        match self {
+            Range::Positive => "finite and > 0",
+            Range::NonNegative => "finite and ≥ 0",
+        }
+    }
+
+    /// The requirement as the problem of a [`MachineError`].
+    fn problem(self) -> &'static str {
+        match self {
+            Range::Positive => "must be positive and finite",
+            Range::NonNegative => "must be non-negative and finite",
+        }
+    }
+}
+
+/// The range of every Table-1 parameter: the one set of physical checks of a machine, used by
+/// [`MachineData::validate`] (case files, imported networks) and by the design-file loader,
+/// so that a machine a scenario refuses cannot be designed for either. Reactances, time
+/// constants, the inertia `H`, the droop `R` and the gains `K_m`, `k_c` are positive (a
+/// division by each, or a sign that would reverse the physics); the transformer reactance
+/// `x_T` (0 when the network models it), the damping `D` and the valve gain `K_e` (0: no droop
+/// feedback) may be 0.
+pub const PARAMETER_RANGES: [(&str, Range); 13] = [
+    ("x_d", Range::Positive),
+    ("x_d_prime", Range::Positive),
+    ("t_d0", Range::Positive),
+    ("h", Range::Positive),
+    ("t_m", Range::Positive),
+    ("t_e", Range::Positive),
+    ("r", Range::Positive),
+    ("k_m", Range::Positive),
+    ("k_c", Range::Positive),
+    ("x_ad", Range::Positive),
+    ("x_t", Range::NonNegative),
+    ("d", Range::NonNegative),
+    ("k_e", Range::NonNegative),
+];
+
+/// The range of the Table-1 parameter `name` (`None`: not a machine parameter).
+pub fn parameter_range(name: &str) -> Option<Range> {
+    PARAMETER_RANGES.iter().find(|(n, _)| *n == name).map(|&(_, r)| r)
+}
+
+/// Why `x_d` cannot go with `x'_d`: the synchronous reactance is at least the transient one
+/// (the flux-decay model (1)–(3) has `x_d − x'_d ≥ 0` as the gain of `I_d` on `E_q`).
+pub fn reactance_order_problem(x_d: f64, x_d_prime: f64) -> Option<&'static str> {
+    (!(x_d.is_finite() && x_d >= x_d_prime)).then_some("must be finite and at least x'_d")
 }

@@ -113,13 +113,13 @@ pub use init::{InitOptions, MachineOperatingPoint, OperatingPoint, Setpoint};
 pub use init_power_flow::TerminalState;
 pub use interconnection::{excitation_interconnection, steam_valve_interconnection};
 pub use limits::{FieldLimits, ValveLimits};
-pub use machine::MachineData;
+pub use machine::{MachineData, PARAMETER_RANGES, Range, parameter_range, reactance_order_problem};
 pub use measurement::LocalMeasurement;
 pub use metrics::{MachineMetrics, MetricsOptions, RunMetrics, run_metrics};
 pub use model::Plant;
 pub use network::{
-    BusId, BusKind, Fault, FaultId, FaultLocation, LineData, LineId, Network, NetworkBuilder, ReducedNetwork,
-    Topology, Transformer,
+    BusId, BusKind, Fault, FaultId, FaultLocation, LineData, LineId, MAX_LINE_CHARGING_PU, Network,
+    NetworkBuilder, ReducedNetwork, Topology, Transformer,
 };
 pub use saturation::Saturation;
 pub use scenario::{Disturbance, EventAction, Scenario, TimedEvent};

@@ -4,6 +4,7 @@ use super::Loader;
 use crate::cases::case::{Clearing, FaultPlace, FaultSequence, LineReading};
 use crate::cases::error::CaseError;
 use crate::cases::file::FaultFile;
+use crate::number::Num;
 use crate::plant::Network;
 
 impl Loader<'_> {
@@ -22,7 +23,9 @@ impl Loader<'_> {
                     ));
                 };
                 if !(lambda.is_finite() && (0.0..=1.0).contains(&lambda)) {
-                    return Err(self.invalid("fault.lambda", format!("must lie in [0, 1], got {lambda}")));
+                    return Err(
+                        self.invalid("fault.lambda", format!("must lie in [0, 1], got {}", Num(lambda)))
+                    );
                 }
                 // λ = 0 or 1 puts the fault on an end bus, which must not be an infinite bus.
                 crate::plant::Fault::on_line(id, lambda)
@@ -65,7 +68,10 @@ impl Loader<'_> {
         if let Some(t) = f.t_reclose
             && !(t.is_finite() && t > f.t_open)
         {
-            return Err(self.invalid("fault.t_reclose", format!("must come after t_open, got {t}")));
+            return Err(self.invalid(
+                "fault.t_reclose",
+                format!("must come after t_open, got {}", Num(t)),
+            ));
         }
         let clear_by = match (f.clear_by.as_deref(), &place) {
             (None | Some("open_line"), FaultPlace::Line { .. }) => Clearing::OpenLine,

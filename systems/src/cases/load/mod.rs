@@ -16,6 +16,7 @@ use super::case::{Case, ControlLoop, FaultSequence, ImportedNetwork, LineReading
 use super::error::CaseError;
 use super::file::{CaseFile, OneOrMany};
 use super::settings::ControllerKind;
+use crate::number::Num;
 use crate::plant::{Disturbance, MachineData, Network, Setpoint, TerminalState};
 
 /// The plant-side parts of a case, from its own sections or from a network file.
@@ -88,7 +89,7 @@ impl Loader<'_> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(self.invalid(key, format!("must be positive, got {v}")))
+            Err(self.invalid(key, format!("must be positive, got {}", Num(v))))
         }
     }
 
@@ -104,7 +105,11 @@ impl Loader<'_> {
         let late = |key: &str, t: f64| {
             self.invalid(
                 key,
-                format!("{t} s is not before the horizon ({horizon} s): the run would end before it"),
+                format!(
+                    "{} s is not before the horizon ({} s): the run would end before it",
+                    Num(t),
+                    Num(horizon)
+                ),
             )
         };
         if let Some(f) = fault {
@@ -144,7 +149,7 @@ impl Loader<'_> {
             }
             machines.push(self.machine(k, m, &f.limits, &network)?);
             if !m.p_m.is_finite() {
-                return Err(self.invalid(key("p_m"), format!("must be finite, got {}", m.p_m)));
+                return Err(self.invalid(key("p_m"), format!("must be finite, got {}", Num(m.p_m))));
             }
             self.positive(key("v_t"), m.v_t)?;
             setpoints.push(Setpoint {
@@ -209,12 +214,15 @@ impl Loader<'_> {
                     return Err(self.invalid("disturbance.d", "values must be finite"));
                 }
                 if !(d.t_on.is_finite() && d.t_on >= 0.0) {
-                    return Err(self.invalid("disturbance.t_on", format!("must be ≥ 0, got {}", d.t_on)));
+                    return Err(self.invalid("disturbance.t_on", format!("must be ≥ 0, got {}", Num(d.t_on))));
                 }
                 if let Some(off) = d.t_off
                     && !(off.is_finite() && off > d.t_on)
                 {
-                    return Err(self.invalid("disturbance.t_off", format!("must come after t_on, got {off}")));
+                    return Err(self.invalid(
+                        "disturbance.t_off",
+                        format!("must come after t_on, got {}", Num(off)),
+                    ));
                 }
                 Disturbance {
                     d: values,

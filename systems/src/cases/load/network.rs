@@ -3,8 +3,10 @@
 use super::Loader;
 use crate::cases::error::CaseError;
 use crate::cases::file::{CaseFile, LimitsFile, MachineFile};
+use crate::number::{Num, Nums};
 use crate::plant::{
-    BusId, FieldLimits, LineData, MachineData, Network, NetworkBuilder, Saturation, ValveLimits,
+    BusId, FieldLimits, LineData, MAX_LINE_CHARGING_PU, MachineData, Network, NetworkBuilder, Saturation,
+    ValveLimits,
 };
 
 impl Loader<'_> {
@@ -38,10 +40,20 @@ impl Loader<'_> {
         for (k, l) in f.lines.iter().enumerate() {
             let key = |field: &str| format!("lines[{k}].{field}");
             if !(l.x.is_finite() && l.x > 0.0) {
-                return Err(self.invalid(key("x"), format!("reactance must be positive, got {}", l.x)));
+                return Err(self.invalid(key("x"), format!("reactance must be positive, got {}", Num(l.x))));
             }
             if !(l.r.is_finite() && l.r >= 0.0) {
-                return Err(self.invalid(key("r"), format!("resistance must be ≥ 0, got {}", l.r)));
+                return Err(self.invalid(key("r"), format!("resistance must be ≥ 0, got {}", Num(l.r))));
+            }
+            if !(l.b_charging.is_finite() && (0.0..=MAX_LINE_CHARGING_PU).contains(&l.b_charging)) {
+                return Err(self.invalid(
+                    key("b_charging"),
+                    format!(
+                        "line charging must lie in [0, {}] p.u., got {}",
+                        Num(MAX_LINE_CHARGING_PU),
+                        Num(l.b_charging)
+                    ),
+                ));
             }
             let line = LineData {
                 name: l.name.clone(),
@@ -71,7 +83,7 @@ impl Loader<'_> {
             if r[0].is_nan() || r[1].is_nan() || r[0] >= r[1] {
                 Err(self.invalid(
                     format!("{key}.{name}"),
-                    format!("need [min, max] with min < max, got {r:?}"),
+                    format!("need [min, max] with min < max, got {}", Nums(&r)),
                 ))
             } else {
                 Ok(r)
@@ -94,7 +106,7 @@ impl Loader<'_> {
             if !(close < 0.0 && open > 0.0) {
                 return Err(self.invalid(
                     format!("{key}.x_e_rate"),
-                    format!("need [closing < 0, opening > 0] in p.u./s, got {r:?}"),
+                    format!("need [closing < 0, opening > 0] in p.u./s, got {}", Nums(&r)),
                 ));
             }
             valve.rate_close = -close;

@@ -9,6 +9,7 @@ use crate::cases::file::{ControllerFile, SolverFile};
 use crate::cases::{Case, ControllerKind, ControllerSettings};
 use crate::controllers::{ParameterCheck, paper_design_file};
 use crate::design_file::{ControlLoop, DesignFile, DesignFileError, loop_name};
+use crate::number::Num;
 use crate::plant::{Evaluation, MetricsOptions, SimError, SimOptions, Solver};
 
 impl Loader<'_> {
@@ -108,6 +109,17 @@ impl Loader<'_> {
         }
         if let Some(band) = f.settle_band_deg {
             m.settle_band_deg = self.positive("solver.settle_band_deg".into(), band)?;
+            // A band as wide as the loss-of-synchronism threshold calls every held run settled.
+            if band >= o.sync_loss_threshold_deg {
+                return Err(self.invalid(
+                    "solver.settle_band_deg",
+                    format!(
+                        "must be below sync_loss_threshold_deg ({} degrees), got {}",
+                        Num(o.sync_loss_threshold_deg),
+                        Num(band)
+                    ),
+                ));
+            }
         }
         if let Some(w) = f.settle_window {
             m.settle_window = self.positive("solver.settle_window".into(), w)?;

@@ -8,6 +8,7 @@
 use nalgebra::{Complex, DMatrix};
 
 use super::{BusId, BusKind, Fault, FaultId, FaultLocation, Network, Topology};
+use crate::number::Num;
 use crate::plant::error::NetworkError;
 
 type C64 = Complex<f64>;
@@ -153,7 +154,7 @@ pub fn admittance_matrix(
         if !(m.x.is_finite() && m.x > 0.0) {
             return Err(NetworkError::InvalidMachineBranch {
                 machine: i,
-                problem: format!("x'_d + x_T must be positive, got {}", m.x),
+                problem: format!("x'_d + x_T must be positive, got {}", Num(m.x)),
             });
         }
         stamp.branch(i, bus_node[m.bus.0], series_admittance(0.0, m.x));

@@ -1,6 +1,7 @@
 //! Three-phase faults: at a bus, or at a fraction λ along a line (Section 2.3).
 
 use super::{BusId, BusKind, LineId, Network};
+use crate::number::Num;
 use crate::plant::error::NetworkError;
 
 /// Where a symmetrical three-phase short circuit sits.
@@ -92,7 +93,7 @@ impl Fault {
                 if !(lambda.is_finite() && (0.0..=1.0).contains(&lambda)) {
                     return Err(NetworkError::InvalidFault {
                         fault: describe(),
-                        problem: format!("fault location λ must lie in [0, 1], got {lambda}"),
+                        problem: format!("fault location λ must lie in [0, 1], got {}", Num(lambda)),
                     });
                 }
                 if lambda > 0.0 && lambda < 1.0 && network.transformer(line).is_some() {

@@ -27,6 +27,7 @@ pub use topology::{FaultId, Topology};
 
 use std::collections::BTreeMap;
 
+use crate::number::Num;
 use crate::plant::error::NetworkError;
 
 /// Index of a bus in a [`Network`].
@@ -202,6 +203,33 @@ impl Network {
         Ok((nb.build()?, origin))
     }
 
+    /// The buses reached from `from` through the circuits in service on the intact network
+    /// (every line and transformer), `from` first: its island.
+    pub fn island(&self, from: BusId) -> Vec<BusId> {
+        let mut seen = vec![false; self.buses.len()];
+        let Some(first) = seen.get_mut(from.0) else {
+            return Vec::new();
+        };
+        *first = true;
+        let mut island = vec![from];
+        let mut k = 0;
+        while let Some(&bus) = island.get(k) {
+            k += 1;
+            for line in &self.lines {
+                let other = match (line.from == bus, line.to == bus) {
+                    (true, _) => line.to,
+                    (_, true) => line.from,
+                    _ => continue,
+                };
+                if !seen[other.0] {
+                    seen[other.0] = true;
+                    island.push(other);
+                }
+            }
+        }
+        island
+    }
+
     /// The infinite buses in bus order; this is also their order among the kept nodes of a
     /// [`ReducedNetwork`] (after the machines).
     pub fn infinite_buses(&self) -> Vec<BusId> {
@@ -213,6 +241,12 @@ impl Network {
             .collect()
     }
 }
+
+/// The largest total charging susceptance of one circuit (p.u. on the system base): 1000 p.u.
+/// on 100 MVA is 100 Gvar at 1 p.u. voltage, some fifty times the charging of a 1000 km
+/// 765 kV line. Beyond it the value is a typing error, and it would leave the steady-state
+/// Newton iteration a singular Jacobian with no hint of the line.
+pub const MAX_LINE_CHARGING_PU: f64 = 1e3;
 
 /// Checked construction of a [`Network`]; every method rejects bad data with a
 /// [`NetworkError`] that names the bus or line.
@@ -245,7 +279,11 @@ impl NetworkBuilder {
         if !(v.is_finite() && v > 0.0 && angle.is_finite()) {
             return Err(NetworkError::InvalidBus {
                 bus: name,
-                problem: format!("infinite-bus voltage must be positive and finite, got {v} ∠ {angle} rad"),
+                problem: format!(
+                    "infinite-bus voltage must be positive and finite, got {} ∠ {} rad",
+                    Num(v),
+                    Num(angle)
+                ),
             });
         }
         self.push_bus(name, BusKind::Infinite { v, angle })
@@ -259,7 +297,11 @@ impl NetworkBuilder {
         if !(g.is_finite() && b.is_finite() && g >= 0.0) {
             return Err(NetworkError::InvalidBus {
                 bus: entry.name.clone(),
-                problem: format!("shunt must be finite with g ≥ 0, got g = {g}, b = {b}"),
+                problem: format!(
+                    "shunt must be finite with g ≥ 0, got g = {}, b = {}",
+                    Num(g),
+                    Num(b)
+                ),
             });
         }
         entry.shunt_g = g;
@@ -292,16 +334,17 @@ impl NetworkBuilder {
         if !(line.x.is_finite() && line.x != 0.0) {
             return Err(bad(format!(
                 "reactance x must be finite and non-zero, got {}",
-                line.x
+                Num(line.x)
             )));
         }
         if !(line.r.is_finite() && line.r >= 0.0) {
-            return Err(bad(format!("resistance r must be ≥ 0, got {}", line.r)));
+            return Err(bad(format!("resistance r must be ≥ 0, got {}", Num(line.r))));
         }
-        if !(line.b_charging.is_finite() && line.b_charging >= 0.0) {
+        if !(line.b_charging.is_finite() && (0.0..=MAX_LINE_CHARGING_PU).contains(&line.b_charging)) {
             return Err(bad(format!(
-                "line charging b must be ≥ 0, got {}",
-                line.b_charging
+                "line charging b must lie in [0, {}] p.u., got {}",
+                Num(MAX_LINE_CHARGING_PU),
+                Num(line.b_charging)
             )));
         }
         self.lines.push(line);

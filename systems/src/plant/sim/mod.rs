@@ -25,7 +25,9 @@ use super::init::OperatingPoint;
 use super::model::Plant;
 use super::network::{ReducedNetwork, Topology};
 use super::scenario::{EventAction, Scenario};
+use super::state::{STATES_PER_MACHINE, StateVar};
 use super::trace::{CoiTrace, Trace};
+use crate::number::Num;
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,6 +65,24 @@ impl SimResult {
     }
 }
 
+/// Every state of `x` and every reference value of `op` is finite: a NaN or infinite input
+/// is a [`SimError::NonFiniteInput`] naming the state and the machine, not a trace of NaN.
+pub(crate) fn finite_inputs(x: &[f64], op: &OperatingPoint) -> Result<(), SimError> {
+    let bad = |what: String, value: f64| Err(SimError::NonFiniteInput { what, value });
+    if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+        let (machine, var) = (k / STATES_PER_MACHINE, StateVar::ALL[k % STATES_PER_MACHINE]);
+        return bad(format!("state `{}` of machine #{machine}", var.name()), x[k]);
+    }
+    for (i, m) in op.machines.iter().enumerate() {
+        for (name, v) in [("delta0", m.delta0), ("e_f0", m.e_f0), ("p_c0", m.p_c0)] {
+            if !v.is_finite() {
+                return bad(format!("operating point `{name}` of machine #{i}"), v);
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Runs `scenario` from the operating point `op`.
 pub fn simulate(
     plant: &Plant,
@@ -92,6 +112,7 @@ pub fn simulate_from(
             got: x0.len(),
         });
     }
+    finite_inputs(x0, op)?;
     validate_controls(plant, op, controls, scenario)?;
     let events = scenario.validated_events(plant)?;
     let (initial, bounds) = boundaries(scenario, &events, controls, options.boundary_merge_tol);
@@ -362,7 +383,7 @@ fn validate_controls(
                 if !(period.is_finite() && period > 0.0) {
                     return Err(SimError::InvalidControl {
                         machine: i,
-                        problem: format!("sampling period must be positive, got {period}"),
+                        problem: format!("sampling period must be positive, got {}", Num(period)),
                     });
                 }
                 if span / period > 1e8 {

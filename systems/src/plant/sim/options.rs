@@ -1,5 +1,6 @@
 //! Solver and stopping settings of a simulation.
 
+use crate::number::Num;
 use crate::plant::error::SimError;
 
 /// Which explicit Runge–Kutta method of `ode_solvers` integrates each segment.
@@ -55,40 +56,82 @@ impl Default for SimOptions {
     }
 }
 
+/// Tightest relative tolerance: about 50 ulps of 1; below it the local error test cannot be
+/// met in f64 arithmetic and the step size underflows.
+pub const RTOL_MIN: f64 = 1e-14;
+/// Loosest relative tolerance: above it not one digit of the state is controlled.
+pub const RTOL_MAX: f64 = 0.1;
+/// Loosest absolute tolerance: the states are angles (rad), speeds (rad/s) and p.u.
+/// quantities of order 1, so a larger tolerance controls nothing.
+pub const ATOL_MAX: f64 = 1.0;
+/// The largest loss-of-synchronism threshold (degrees): a machine that has drifted a full
+/// turn from its initial angle has slipped a pole, whatever the threshold; a larger one would
+/// count pole slips as "held".
+pub const SYNC_LOSS_THRESHOLD_MAX_DEG: f64 = 360.0;
+/// The largest step budget of one segment: 10⁸ steps already take minutes; a larger budget
+/// only delays the "too many steps" of a run that cannot be integrated.
+pub const MAX_STEPS_PER_SEGMENT_MAX: u32 = 100_000_000;
+
 impl SimOptions {
-    pub(crate) fn validate(&self) -> Result<(), SimError> {
+    /// Checks every setting against its range (see the constants above); an error names the
+    /// option.
+    pub fn validate(&self) -> Result<(), SimError> {
         let bad = |option, problem: String| Err(SimError::InvalidOption { option, problem });
-        if !(self.rtol.is_finite() && self.rtol > 0.0) {
-            return bad("rtol", format!("must be positive, got {}", self.rtol));
+        if !(self.rtol.is_finite() && (RTOL_MIN..=RTOL_MAX).contains(&self.rtol)) {
+            return bad(
+                "rtol",
+                format!(
+                    "must lie in [{}, {}], got {}",
+                    Num(RTOL_MIN),
+                    Num(RTOL_MAX),
+                    Num(self.rtol)
+                ),
+            );
         }
-        if !(self.atol.is_finite() && self.atol > 0.0) {
-            return bad("atol", format!("must be positive, got {}", self.atol));
+        if !(self.atol.is_finite() && self.atol > 0.0 && self.atol <= ATOL_MAX) {
+            return bad(
+                "atol",
+                format!("must lie in (0, {}], got {}", Num(ATOL_MAX), Num(self.atol)),
+            );
         }
         if !(self.max_step.is_finite() && self.max_step > 0.0) {
-            return bad("max_step", format!("must be positive, got {}", self.max_step));
+            return bad(
+                "max_step",
+                format!("must be positive, got {}", Num(self.max_step)),
+            );
         }
-        if self.max_steps_per_segment == 0 {
-            return bad("max_steps_per_segment", "must be at least 1".into());
+        if !(1..=MAX_STEPS_PER_SEGMENT_MAX).contains(&self.max_steps_per_segment) {
+            return bad(
+                "max_steps_per_segment",
+                format!(
+                    "must lie in 1..={MAX_STEPS_PER_SEGMENT_MAX}, got {}",
+                    self.max_steps_per_segment
+                ),
+            );
         }
         if self.stiffness_check_interval == Some(0) {
             return bad("stiffness_check_interval", "must be at least 1 (or None)".into());
         }
-        if !(self.sync_loss_threshold_deg.is_finite() && self.sync_loss_threshold_deg > 0.0) {
+        let threshold = self.sync_loss_threshold_deg;
+        if !(threshold.is_finite() && threshold > 0.0 && threshold <= SYNC_LOSS_THRESHOLD_MAX_DEG) {
             return bad(
                 "sync_loss_threshold_deg",
-                format!("must be positive, got {}", self.sync_loss_threshold_deg),
+                format!(
+                    "must lie in (0, {SYNC_LOSS_THRESHOLD_MAX_DEG}] degrees (beyond a full turn a machine has slipped a pole), got {}",
+                    Num(threshold)
+                ),
             );
         }
         if !(self.record_interval.is_finite() && self.record_interval >= 0.0) {
             return bad(
                 "record_interval",
-                format!("must be ≥ 0, got {}", self.record_interval),
+                format!("must be ≥ 0, got {}", Num(self.record_interval)),
             );
         }
         if !(self.boundary_merge_tol.is_finite() && self.boundary_merge_tol >= 0.0) {
             return bad(
                 "boundary_merge_tol",
-                format!("must be ≥ 0, got {}", self.boundary_merge_tol),
+                format!("must be ≥ 0, got {}", Num(self.boundary_merge_tol)),
             );
         }
         Ok(())

@@ -49,6 +49,19 @@ pub fn closed_loop_derivative(
             ),
         });
     }
+    super::finite_inputs(x, op)?;
+    if let Some((i, &v)) = d.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(SimError::NonFiniteInput {
+            what: format!("disturbance of machine #{i}"),
+            value: v,
+        });
+    }
+    if !t.is_finite() {
+        return Err(SimError::NonFiniteInput {
+            what: "time t".into(),
+            value: t,
+        });
+    }
     let mut held: Vec<Held> = op
         .machines
         .iter()
