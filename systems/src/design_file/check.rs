@@ -1,6 +1,8 @@
 //! Validation of a deserialized design file.
 
 use super::*;
+use crate::number::Num;
+use crate::plant::{parameter_range, reactance_order_problem};
 
 // ---------------------------------------------------------------------------------------------
 // Validation.
@@ -237,14 +239,7 @@ impl Check {
                 return Err(self.invalid(key("name"), format!("duplicate machine name `{}`", m.name)));
             }
             let table1 = m.table1();
-            for (column, value) in table1.columns() {
-                if let Some(v) = value {
-                    match column {
-                        "d" => self.non_negative(&key(column), v)?,
-                        _ => self.positive(&key(column), v)?,
-                    };
-                }
-            }
+            self.table1(&table1, &key)?;
             let bounds = self.bounds(k, &m.bounds, info, &names, control_loop)?;
             let own = self.constants(&key("design"), &m.design, info)?;
             let design = self.merged(&shared, own, k)?;
@@ -265,6 +260,26 @@ impl Check {
             machines,
             printed_mu_times_2pi,
         })
+    }
+
+    /// The machine's Table-1 row against the plant's physical ranges: the checks a case
+    /// file's machine passes ([`crate::plant::PARAMETER_RANGES`]), so that no design is
+    /// made for a machine no scenario could hold.
+    fn table1(&self, row: &Table1, key: &dyn Fn(&str) -> String) -> Result<(), DesignFileError> {
+        for (column, value) in row.columns() {
+            if let (Some(v), Some(range)) = (value, parameter_range(column)) {
+                self.range(&key(column), v, range.holds(v), range.requirement())?;
+            }
+        }
+        if let (Some(x_d), Some(x_d_prime)) = (row.x_d, row.x_d_prime)
+            && let Some(problem) = reactance_order_problem(x_d, x_d_prime)
+        {
+            return Err(self.invalid(
+                key("x_d"),
+                format!("{problem} = {} (got x_d = {})", Num(x_d_prime), Num(x_d)),
+            ));
+        }
+        Ok(())
     }
 
     /// Exactly the loop's bound coefficients, one non-negative entry per machine.

@@ -1,6 +1,7 @@
 //! Why a design file was rejected: every error names the file, the key and the problem.
 
 use super::*;
+use crate::number::Num;
 
 /// Why a design file was rejected. Every variant names the file; keys are paths such as
 /// `machines[1].bounds.gamma1`.
@@ -57,7 +58,7 @@ pub enum DesignFileError {
         what: String,
     },
     /// Negative, zero where a positive value is needed, or not finite.
-    #[error("{}: `{key}`: must be {requirement}, got {value}", file.display())]
+    #[error("{}: `{key}`: must be {requirement}, got {}", file.display(), Num(*value))]
     OutOfRange {
         file: PathBuf,
         key: String,
@@ -72,8 +73,13 @@ pub enum DesignFileError {
     },
     /// The file is well formed but the synthesis rejects it (e.g. no stabilizing Riccati
     /// solution).
-    #[error("{}: the design fails: {source}", file.display())]
-    Design { file: PathBuf, source: DesignError },
+    #[error("{}: the design fails: {source}{machine}", file.display())]
+    Design {
+        file: PathBuf,
+        source: DesignError,
+        /// Which machine and keys the failure is about (` (subsystem 1 is machine …)`), or empty.
+        machine: String,
+    },
 }
 
 pub(super) fn at(file: &Path, line: Option<usize>) -> String {

@@ -272,8 +272,33 @@ impl DesignFile {
     pub fn interconnect<M: LoopModel>(&self) -> Result<Designed<M>, DesignFileError> {
         pgdsl::interconnect::<M>(&self.inputs::<M>()?).map_err(|source| DesignFileError::Design {
             file: self.source.clone(),
+            machine: self.failing_machine(&source),
             source,
         })
+    }
+
+    /// The machine a design failure is about, with the keys that shape it; empty when the
+    /// failure is not about one machine.
+    fn failing_machine(&self, e: &DesignError) -> String {
+        let subsystem = match e {
+            DesignError::Riccati { subsystem, .. }
+            | DesignError::CoefficientLength { subsystem, .. }
+            | DesignError::Weighting { subsystem, .. } => *subsystem,
+            DesignError::LinearTermOnSinWeighting { from, .. } => *from,
+            DesignError::CoordinateOutOfRange { from, .. } => *from,
+            _ => return String::new(),
+        };
+        let Some(m) = self.machines.get(subsystem) else {
+            return String::new();
+        };
+        let keys = match e {
+            // (39) is set by the design constants and the machine's row of Table 1.
+            DesignError::Riccati { .. } | DesignError::Weighting { .. } => format!(
+                ": see `machines[{subsystem}].design` (or `[design]`) q, epsilon, rho, l, c and its Table-1 parameters"
+            ),
+            _ => format!(": see `machines[{subsystem}].bounds`"),
+        };
+        format!(" (subsystem {subsystem} is machine `{}`{keys})", m.name)
     }
 
     /// Runs the design of the file's loop.
