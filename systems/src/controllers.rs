@@ -35,6 +35,7 @@ use crate::design_file::{
     PAPER_STEAM_VALVE, Table1,
 };
 use crate::models::{Excitation, SteamValve};
+use crate::number::Num;
 use crate::plant::{
     ConstantCommand, Evaluation, ExcitationAdapter, MachineControl, MachineData, OperatingPoint, Plant,
     ValveAdapter, linear_excitation_law,
@@ -58,7 +59,7 @@ pub enum ControllerError {
         design: f64,
         plant: f64,
     },
-    #[error("the sampling period must be positive and finite, got {period} s")]
+    #[error("the sampling period must be positive and finite, got {} s", Num(*period))]
     InvalidPeriod { period: f64 },
     #[error("the design file prints no linear gains (`[machines.printed] gains`) for every machine")]
     NoPrintedGains,

@@ -25,6 +25,7 @@ use grid::machines::{Machine, MachineModel, Machines};
 use grid::powerflow::{self, PowerFlow};
 use thiserror::Error;
 
+use crate::number::Num;
 use crate::plant::{
     BusId, FieldLimits, InitError, LineData, MachineData, Network, NetworkBuilder, NetworkError,
     OperatingPoint, Plant, PlantError, TerminalState, Transformer, ValveLimits,
@@ -86,7 +87,7 @@ pub enum ImportError {
     Init { file: PathBuf, source: InitError },
     #[error("{}: no machine with dynamics (every generator is an infinite bus?)", file.display())]
     NoMachines { file: PathBuf },
-    #[error("nominal frequency must be positive and finite, got {0} Hz")]
+    #[error("nominal frequency must be positive and finite, got {} Hz", Num(*.0))]
     Frequency(f64),
 }
 

@@ -36,9 +36,10 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::AnalysisError;
-use super::run::{Prepared, context, controls, run_setup};
+use super::run::{Prepared, context, controls, run_setup, simulation_hint};
 use crate::cases::{Case, CaseError, Clearing, ControllerKind, FaultPlace, Study};
 use crate::design_file::DesignedLoop;
+use crate::number::Num;
 use crate::plant::{
     Disturbance, EventAction, Fault, LineId, LossOfSynchronism, Outcome, Scenario, SimOptions, simulate,
 };
@@ -194,7 +195,7 @@ impl CctOptions {
     /// The first bad option and what is wrong with it.
     pub fn problem(&self) -> Option<(&'static str, String)> {
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
-            return Some(("tol", format!("must be positive, got {:e}", self.tolerance)));
+            return Some(("tol", format!("must be positive, got {}", Num(self.tolerance))));
         }
         if self.tolerance < MIN_TOLERANCE {
             return Some((
@@ -206,7 +207,7 @@ impl CctOptions {
             ));
         }
         if !(self.upper.is_finite() && self.upper > 0.0) {
-            return Some(("upper", format!("must be positive, got {}", self.upper)));
+            return Some(("upper", format!("must be positive, got {}", Num(self.upper))));
         }
         if self.scan == 0 || self.scan > 10_000 {
             return Some(("scan", format!("must lie in 1..=10000, got {}", self.scan)));
@@ -380,6 +381,7 @@ pub fn case_cct(
                 "{}, fault duration {duration:.6} s",
                 context(prepared.study.reading, kind)
             ),
+            hint: simulation_hint(case, &sim, &source),
             source,
         },
     })

@@ -62,11 +62,13 @@ pub enum AnalysisError {
         source: ControllerError,
     },
     /// A simulation failed (solver, non-finite value, …).
-    #[error("{}: {context}: {source}", file.display())]
+    #[error("{}: {context}: {source}{hint}", file.display())]
     Simulation {
         file: PathBuf,
         context: String,
         source: SimError,
+        /// The machine or the `[solver]` keys the failure is about (`run::simulation_hint`).
+        hint: String,
     },
     /// The certificate could not be evaluated along a trace.
     #[error("{}: {context}: certificate: {source}", file.display())]

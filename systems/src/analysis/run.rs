@@ -10,9 +10,10 @@ use super::AnalysisError;
 use crate::cases::{Case, CaseError, ControllerKind, LineReading, Study};
 use crate::controllers::{derived_controls, droop_controls, open_loop_controls, printed_excitation_controls};
 use crate::design_file::DesignedLoop;
+use crate::number::Num;
 use crate::plant::{
-    Evaluation, MachineControl, OperatingPoint, Plant, RunMetrics, SimOptions, SimResult, ValveLimits,
-    run_metrics, simulate_from,
+    Evaluation, MachineControl, OperatingPoint, Plant, RunMetrics, SimError, SimOptions, SimResult,
+    SolverFailure, ValveLimits, run_metrics, simulate_from,
 };
 
 /// The designed loop the scenario's derived controllers need: `controller.design` solved, or
@@ -131,6 +132,39 @@ pub(crate) fn context(reading: LineReading, kind: ControllerKind) -> String {
     format!("reading {}, controller {}", reading.name(), kind.name())
 }
 
+/// What a failed simulation is about in the scenario's own terms: the machine by name and
+/// key where the error names one by index, the `[solver]` keys that set a step budget or the
+/// tolerances a solver failure ran into; empty otherwise.
+pub(crate) fn simulation_hint(case: &Case, options: &SimOptions, e: &SimError) -> String {
+    let machine = |k: usize| {
+        case.machines.get(k).map_or_else(String::new, |m| {
+            format!(" (machine #{k} is `{}`, `machines[{k}]`)", m.name)
+        })
+    };
+    match e {
+        SimError::NonFinite { machine: k, .. } | SimError::InvalidControl { machine: k, .. } => machine(*k),
+        SimError::Solver {
+            failure: SolverFailure::MaxSteps,
+            ..
+        } => format!(
+            " (the budget is `solver.max_steps_per_segment` = {}; at `solver.max_step` = {} s, `solver.rtol` = {}, `solver.atol` = {})",
+            options.max_steps_per_segment,
+            Num(options.max_step),
+            Num(options.rtol),
+            Num(options.atol)
+        ),
+        SimError::Solver {
+            failure: SolverFailure::StepSizeUnderflow,
+            ..
+        } => format!(
+            " (the state changes faster than `solver.rtol` = {} and `solver.atol` = {} can follow: loosen them, or the controller drives a state to a singularity)",
+            Num(options.rtol),
+            Num(options.atol)
+        ),
+        _ => String::new(),
+    }
+}
+
 /// Simulates the case's scenario for `prepared` with `kind` from its steady state, with the
 /// file's solver settings (`record_trace` overrides whether a trace is kept).
 pub fn simulate_case(
@@ -170,6 +204,7 @@ pub fn simulate_case_from(
     .map_err(|source| AnalysisError::Simulation {
         file: case.source.clone(),
         context: context(prepared.study.reading, kind),
+        hint: simulation_hint(case, &options, &source),
         source,
     })?;
     let wall_time_s = started.elapsed().as_secs_f64();

@@ -1,6 +1,7 @@
 //! The sweep parameters and how one value edits a case (or the design file it runs).
 
 use crate::cases::{Case, CaseError, FaultPlace};
+use crate::number::Num;
 use crate::plant::LineData;
 
 use super::super::cct::Reclosing;
@@ -122,7 +123,7 @@ impl Parameter {
                 Parameter::PmScale { .. } => "finite",
                 _ => "positive",
             };
-            format!("{} values must be {need}, got {v}", self.name())
+            format!("{} values must be {need}, got {}", self.name(), Num(v))
         })
     }
 }

@@ -9,6 +9,7 @@ use super::{Axis, Metric, Sweep};
 use crate::analysis::AnalysisError;
 use crate::analysis::cct::{CctOptions, Reclosing};
 use crate::cases::{Case, CaseError, ControllerKind, FaultPlace, not_a_file_stem, resolve, select};
+use crate::number::Nums;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -122,7 +123,7 @@ impl Check<'_> {
                 if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
                     return Err(self.invalid(
                         k("range"),
-                        format!("need [from, to] with from ≤ to, got {:?}", [lo, hi]),
+                        format!("need [from, to] with from ≤ to, got {}", Nums(&[lo, hi])),
                     ));
                 }
                 if n == 0 || n > 10_000 {
