@@ -197,7 +197,7 @@ fn bad_controller_and_solver_sections_are_named() {
     error(
         &format!("{exc}\n[solver]\nrtol = -1e-8\n"),
         "`solver.rtol`",
-        "must be positive",
+        "must lie in [1e-14, 0.1], got -1e-8",
     );
     error(
         &format!("{exc}\n[solver]\nmethod = \"euler\"\n"),

@@ -124,7 +124,8 @@ pub use network::{
 pub use saturation::Saturation;
 pub use scenario::{Disturbance, EventAction, Scenario, TimedEvent};
 pub use sim::{
-    LossOfSynchronism, Outcome, SimOptions, SimResult, SimStats, Solver, closed_loop_derivative, simulate,
+    ATOL_MAX, LossOfSynchronism, MAX_STEPS_PER_SEGMENT_MAX, Outcome, RTOL_MAX, RTOL_MIN,
+    SYNC_LOSS_THRESHOLD_MAX_DEG, SimOptions, SimResult, SimStats, Solver, closed_loop_derivative, simulate,
     simulate_from,
 };
 pub use state::{MachineState, STATES_PER_MACHINE, StateVar, state_index};

@@ -10,7 +10,7 @@ use crate::cases::{Case, ControllerKind, ControllerSettings};
 use crate::controllers::{ParameterCheck, paper_design_file};
 use crate::design_file::{ControlLoop, DesignFile, DesignFileError, loop_name};
 use crate::number::Num;
-use crate::plant::{Evaluation, MetricsOptions, SimError, SimOptions, Solver};
+use crate::plant::{Evaluation, MetricsOptions, SYNC_LOSS_THRESHOLD_MAX_DEG, SimError, SimOptions, Solver};
 
 impl Loader<'_> {
     pub(super) fn controller(
@@ -106,6 +106,15 @@ impl Loader<'_> {
         }
         if let Err(SimError::InvalidOption { option, problem }) = o.validate() {
             return Err(self.invalid(format!("solver.{option}"), problem));
+        }
+        if o.sync_loss_threshold_deg > SYNC_LOSS_THRESHOLD_MAX_DEG {
+            return Err(self.invalid(
+                "solver.sync_loss_threshold_deg",
+                format!(
+                    "must lie in (0, {SYNC_LOSS_THRESHOLD_MAX_DEG}] degrees (beyond a full turn a machine has slipped a pole), got {}",
+                    Num(o.sync_loss_threshold_deg)
+                ),
+            ));
         }
         if let Some(band) = f.settle_band_deg {
             m.settle_band_deg = self.positive("solver.settle_band_deg".into(), band)?;

@@ -8,7 +8,9 @@ mod pointwise;
 mod schedule;
 mod segment;
 
-pub use options::{SimOptions, Solver};
+pub use options::{
+    ATOL_MAX, MAX_STEPS_PER_SEGMENT_MAX, RTOL_MAX, RTOL_MIN, SYNC_LOSS_THRESHOLD_MAX_DEG, SimOptions, Solver,
+};
 pub use pointwise::closed_loop_derivative;
 pub use segment::LossOfSynchronism;
 

@@ -64,9 +64,11 @@ pub const RTOL_MAX: f64 = 0.1;
 /// Loosest absolute tolerance: the states are angles (rad), speeds (rad/s) and p.u.
 /// quantities of order 1, so a larger tolerance controls nothing.
 pub const ATOL_MAX: f64 = 1.0;
-/// The largest loss-of-synchronism threshold (degrees): a machine that has drifted a full
-/// turn from its initial angle has slipped a pole, whatever the threshold; a larger one would
-/// count pole slips as "held".
+/// The largest loss-of-synchronism threshold (degrees) a scenario file may set: a machine
+/// that has drifted a full turn from its initial angle has slipped a pole, whatever the
+/// threshold; a larger one would count pole slips as "held". [`SimOptions::validate`] only
+/// asks for a positive threshold, so that a program can switch the test off on purpose (a
+/// huge value); the case loader holds files to this bound.
 pub const SYNC_LOSS_THRESHOLD_MAX_DEG: f64 = 360.0;
 /// The largest step budget of one segment: 10⁸ steps already take minutes; a larger budget
 /// only delays the "too many steps" of a run that cannot be integrated.
@@ -113,13 +115,10 @@ impl SimOptions {
             return bad("stiffness_check_interval", "must be at least 1 (or None)".into());
         }
         let threshold = self.sync_loss_threshold_deg;
-        if !(threshold.is_finite() && threshold > 0.0 && threshold <= SYNC_LOSS_THRESHOLD_MAX_DEG) {
+        if !(threshold.is_finite() && threshold > 0.0) {
             return bad(
                 "sync_loss_threshold_deg",
-                format!(
-                    "must lie in (0, {SYNC_LOSS_THRESHOLD_MAX_DEG}] degrees (beyond a full turn a machine has slipped a pole), got {}",
-                    Num(threshold)
-                ),
+                format!("must be positive, got {}", Num(threshold)),
             );
         }
         if !(self.record_interval.is_finite() && self.record_interval >= 0.0) {
