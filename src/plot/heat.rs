@@ -300,3 +300,41 @@ fn draw_bar<DB: DrawingBackend>(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{CellAxis, value_edges};
+
+    #[test]
+    fn ordinary_values_get_midpoint_edges() {
+        let e = value_edges(&[0.1, 0.5, 0.9]).unwrap();
+        for (got, want) in e.iter().zip([-0.1, 0.3, 0.7, 1.1]) {
+            assert!((got - want).abs() < 1e-15, "{e:?}");
+        }
+        let e = value_edges(&[2.0]).unwrap();
+        assert!((e[0] - 1.9).abs() < 1e-15 && (e[1] - 2.1).abs() < 1e-15, "{e:?}");
+    }
+
+    #[test]
+    fn values_that_cannot_be_drawn_on_their_scale_fall_back_to_an_index_axis() {
+        // Span 2e308 = inf: the tick search of plotters would not end.
+        assert_eq!(value_edges(&[1.0, 1e308]), None);
+        assert_eq!(value_edges(&[-1e308, 1e308]), None);
+        // Out of order, repeated, or not told apart by rounding.
+        assert_eq!(value_edges(&[2.0, 1.0]), None);
+        assert_eq!(value_edges(&[1.0, 1.0]), None);
+        assert_eq!(value_edges(&[1e16, 1e16 + 2.0]), None);
+        assert_eq!(CellAxis::new(&[1.0, 1e308]), CellAxis::Index(2));
+        assert_eq!(CellAxis::Index(2).edges(), [-0.5, 0.5, 1.5]);
+    }
+
+    #[test]
+    fn index_ticks_name_their_cells_values() {
+        let v = [0.5, 1e308];
+        assert_eq!(CellAxis::label(&v, 0.0), "0.5");
+        assert_eq!(CellAxis::label(&v, 1.0), "1e308");
+        assert_eq!(CellAxis::label(&v, 0.5), "");
+        assert_eq!(CellAxis::label(&v, 2.0), "");
+        assert_eq!(CellAxis::label(&v, -1.0), "");
+    }
+}
