@@ -294,10 +294,13 @@ fn design_files_share_the_case_files_physical_checks() {
     }
 }
 
+/// An edit of a scenario's text.
+type Edit = Box<dyn Fn(String) -> String>;
+
 #[test]
 fn a_broken_network_says_what_is_broken() {
     let dir = scratch("broken_network");
-    let cases: [(&str, Box<dyn Fn(String) -> String>, &[&str]); 3] = [
+    let cases: [(&str, Edit, &[&str]); 3] = [
         (
             "unconnected",
             Box::new(|t: String| {

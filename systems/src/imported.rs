@@ -228,7 +228,6 @@ fn plant_network(
             r: l.r,
             x: l.x,
             b_charging: l.b,
-            ..LineData::reactance("", BusId(0), BusId(0), 1.0)
         };
         nb.add_line(line)?;
     }
@@ -240,7 +239,6 @@ fn plant_network(
             r: t.r,
             x: t.x,
             b_charging: t.b,
-            ..LineData::reactance("", BusId(0), BusId(0), 1.0)
         };
         let ratio = Transformer {
             tap: t.tap,

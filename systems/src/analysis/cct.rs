@@ -382,7 +382,7 @@ pub fn case_cct(
                 context(prepared.study.reading, kind)
             ),
             hint: simulation_hint(case, &sim, &source),
-            source,
+            source: Box::new(source),
         },
     })
 }

@@ -66,7 +66,7 @@ pub enum AnalysisError {
     Simulation {
         file: PathBuf,
         context: String,
-        source: SimError,
+        source: Box<SimError>,
         /// The machine or the `[solver]` keys the failure is about (`run::simulation_hint`).
         hint: String,
     },

@@ -205,7 +205,7 @@ pub fn simulate_case_from(
         file: case.source.clone(),
         context: context(prepared.study.reading, kind),
         hint: simulation_hint(case, &options, &source),
-        source,
+        source: Box::new(source),
     })?;
     let wall_time_s = started.elapsed().as_secs_f64();
     let metrics = run_metrics(&result, &prepared.op, &case.metrics);

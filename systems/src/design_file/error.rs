@@ -76,7 +76,7 @@ pub enum DesignFileError {
     #[error("{}: the design fails: {source}{machine}", file.display())]
     Design {
         file: PathBuf,
-        source: DesignError,
+        source: Box<DesignError>,
         /// Which machine and keys the failure is about (` (subsystem 1 is machine …)`), or empty.
         machine: String,
     },

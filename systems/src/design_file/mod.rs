@@ -273,7 +273,7 @@ impl DesignFile {
         pgdsl::interconnect::<M>(&self.inputs::<M>()?).map_err(|source| DesignFileError::Design {
             file: self.source.clone(),
             machine: self.failing_machine(&source),
-            source,
+            source: Box::new(source),
         })
     }
 
