@@ -1,6 +1,6 @@
 //! The steam-valve study: the derived steam-valve law (84) on the steam-valve scenarios under
 //! every combination of valve (position and rate limits), command range and controller
-//! sampling of [`grid`] — each scenario edited and run through [`simulate_case_from`], as
+//! sampling of [`grid()`] — each scenario edited and run through [`simulate_case_from`], as
 //! every run is.
 //!
 //! Each combination runs the fault of every case and reading, and once more "at rest": the
@@ -290,7 +290,7 @@ fn run_job(job: &Job<'_>, design: Option<&DesignedLoop>) -> Result<Row, Analysis
 
 /// Runs the study on the steam-valve scenarios among `cases` (the design is the first
 /// case's): every fault job of every case and reading, then the jobs at rest of the first
-/// case, each (valve, command, sampling) combination in [`grid`] order.
+/// case, each (valve, command, sampling) combination in [`grid()`] order.
 pub fn valve_study(cases: &[Case]) -> Result<Vec<Row>, AnalysisError> {
     let cases: Vec<&Case> = cases
         .iter()
