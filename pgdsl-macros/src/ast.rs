@@ -90,24 +90,48 @@ pub enum BinOp {
     Div,
 }
 
+/// An operand after the first of a sum or a product, with its operator.
+pub struct Operand {
+    /// The operator's span.
+    pub span: Span,
+    pub op: BinOp,
+    pub expr: Expr,
+}
+
+/// An expression. Sums and products are n-ary — `a + b - c` is one `Sum`
+/// of three operands, not a left-deep tree — so that no stage recurses
+/// once per term: a flat sum of 5,000 terms is one level deep. Nesting
+/// (parentheses, `|…|`, calls, unary `-`, exponents) is what recursion
+/// follows, and the parser bounds it ([`crate::parse::MAX_DEPTH`]).
 pub enum Expr {
     Num(Span, Rational),
     Ident(Ident),
     Neg(Span, Box<Expr>),
-    Binary(Span, BinOp, Box<Expr>, Box<Expr>),
+    /// `first ± operand ± …`: operators `Add` and `Sub` only.
+    Sum(Box<Expr>, Vec<Operand>),
+    /// `first * operand / …`: operators `Mul` and `Div` only.
+    Product(Box<Expr>, Vec<Operand>),
     Pow(Span, Box<Expr>, Box<Expr>),
     Call(Ident, Vec<Expr>),
     Abs(Span, Box<Expr>),
 }
 
 impl Expr {
+    /// Where an error about the whole expression points: its token, or for a
+    /// sum or product its last operator (the root of the old binary tree).
     pub fn span(&self) -> Span {
         match self {
-            Expr::Num(s, _) | Expr::Neg(s, _) | Expr::Binary(s, ..) | Expr::Pow(s, ..) | Expr::Abs(s, _) => {
-                *s
+            Expr::Num(s, _) | Expr::Neg(s, _) | Expr::Pow(s, ..) | Expr::Abs(s, _) => *s,
+            Expr::Sum(first, rest) | Expr::Product(first, rest) => {
+                rest.last().map_or_else(|| first.span(), |o| o.span)
             }
             Expr::Ident(i) | Expr::Call(i, _) => i.span(),
         }
+    }
+
+    /// The operands of a sum or product, the first included.
+    pub fn operands<'a>(first: &'a Expr, rest: &'a [Operand]) -> impl Iterator<Item = &'a Expr> + Clone {
+        std::iter::once(first).chain(rest.iter().map(|o| &o.expr))
     }
 
     /// Every identifier in the expression, left to right (function names excluded).
@@ -122,7 +146,10 @@ impl Expr {
             Expr::Num(..) => {}
             Expr::Ident(i) => out.push(i),
             Expr::Neg(_, e) | Expr::Abs(_, e) => e.collect_idents(out),
-            Expr::Binary(_, _, a, b) | Expr::Pow(_, a, b) => {
+            Expr::Sum(first, rest) | Expr::Product(first, rest) => {
+                Expr::operands(first, rest).for_each(|e| e.collect_idents(out))
+            }
+            Expr::Pow(_, a, b) => {
                 a.collect_idents(out);
                 b.collect_idents(out);
             }

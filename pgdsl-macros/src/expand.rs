@@ -11,10 +11,10 @@ use quote::quote_spanned;
 
 use crate::ast::System;
 use crate::emit::{self, Emitted, Shape, at};
-use crate::{check, fallback, lower, share, synth};
+use crate::{check, fallback, lower, parse, share, synth};
 
 pub fn expand(input: TokenStream) -> TokenStream {
-    let system: System = match syn::parse2(input) {
+    let system: System = match parse::parse_system(input) {
         Ok(s) => s,
         Err(e) => return e.to_compile_error(),
     };

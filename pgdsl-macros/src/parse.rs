@@ -21,8 +21,12 @@
 //! power    := atom ("^" unary)?
 //! atom     := number | Ident | Ident "(" expr,* ")" | "(" expr ")" | "|" expr "|"
 //! ```
+//!
+//! Sums and products parse flat (one node, any number of operands); the
+//! nesting of `(…)`, `|…|`, calls, unary `-` and `^` is bounded by
+//! [`MAX_DEPTH`] and reported as a spanned error past it.
 
-use proc_macro2::Span;
+use proc_macro2::{Span, TokenStream, TokenTree};
 use syn::parse::{Parse, ParseStream};
 use syn::punctuated::Punctuated;
 use syn::{Attribute, Ident, Lit, Token, Visibility, braced, bracketed, parenthesized};
@@ -30,6 +34,45 @@ use syn::{Attribute, Ident, Lit, Token, Visibility, braced, bracketed, parenthes
 use crate::ast::*;
 use crate::kw;
 use crate::sym::Rational;
+
+/// The declaration, parsed. The token trees' nesting is measured first,
+/// iteratively: syn's token buffer recurses once per group level, so a
+/// stream of 20,000 nested parentheses must be refused before it reaches
+/// syn. The `{ … }` of the system is level 1, so a group deeper than
+/// `MAX_DEPTH + 1` opens an expression level past [`MAX_DEPTH`].
+pub fn parse_system(input: TokenStream) -> syn::Result<System> {
+    check_group_depth(&input, MAX_DEPTH + 1)?;
+    syn::parse2(input)
+}
+
+fn check_group_depth(input: &TokenStream, max: usize) -> syn::Result<()> {
+    let mut stack = vec![input.clone().into_iter()];
+    while let Some(tokens) = stack.last_mut() {
+        match tokens.next() {
+            Some(TokenTree::Group(g)) => {
+                if stack.len() > max {
+                    return Err(too_deep(g.span_open()));
+                }
+                stack.push(g.stream().into_iter());
+            }
+            Some(_) => {}
+            None => {
+                stack.pop();
+            }
+        }
+    }
+    Ok(())
+}
+
+fn too_deep(span: Span) -> syn::Error {
+    syn::Error::new(
+        span,
+        format!(
+            "expression nested more than {MAX_DEPTH} levels deep (parentheses, `|…|`, calls, unary `-` and `^` \
+             each open a level): split it into simpler terms"
+        ),
+    )
+}
 
 impl Parse for System {
     fn parse(input: ParseStream) -> syn::Result<Self> {
@@ -262,62 +305,100 @@ fn parse_bound_term(input: ParseStream) -> syn::Result<BoundTerm> {
     })
 }
 
+/// How deeply an expression may nest: each `(…)`, `|…|`, function call,
+/// unary `-` and exponent opens a level. Every later stage recurses along
+/// the nesting (never along the operands of a sum or product, which are
+/// flat), so this bound is what keeps the macro within the compiler's
+/// stack; 256 levels is far beyond any model and far below the stack.
+pub const MAX_DEPTH: usize = 256;
+
+/// One level deeper than `depth`, or the error at the token that opens
+/// the level too many.
+fn deeper(input: ParseStream, depth: usize) -> syn::Result<usize> {
+    if depth >= MAX_DEPTH {
+        return Err(too_deep(input.span()));
+    }
+    Ok(depth + 1)
+}
+
 pub fn parse_expr(input: ParseStream) -> syn::Result<Expr> {
-    let mut lhs = parse_product(input)?;
-    loop {
-        let op = if input.peek(Token![+]) {
-            BinOp::Add
-        } else if input.peek(Token![-]) {
-            BinOp::Sub
-        } else {
-            return Ok(lhs);
-        };
-        let span = input.span();
-        if op == BinOp::Add {
-            input.parse::<Token![+]>()?;
-        } else {
-            input.parse::<Token![-]>()?;
-        }
-        let rhs = parse_product(input)?;
-        lhs = Expr::Binary(span, op, Box::new(lhs), Box::new(rhs));
+    parse_sum(input, 0)
+}
+
+/// `operand (op operand)*` with the operators of one precedence level,
+/// collected flat: a loop, not a recursion per operand.
+fn parse_operands(
+    input: ParseStream,
+    depth: usize,
+    operand: fn(ParseStream, usize) -> syn::Result<Expr>,
+    operator: fn(ParseStream) -> syn::Result<Option<(Span, BinOp)>>,
+    node: fn(Box<Expr>, Vec<Operand>) -> Expr,
+) -> syn::Result<Expr> {
+    let first = operand(input, depth)?;
+    let mut rest = Vec::new();
+    while let Some((span, op)) = operator(input)? {
+        let expr = operand(input, depth)?;
+        rest.push(Operand { span, op, expr });
+    }
+    Ok(if rest.is_empty() {
+        first
+    } else {
+        node(Box::new(first), rest)
+    })
+}
+
+fn parse_sum(input: ParseStream, depth: usize) -> syn::Result<Expr> {
+    parse_operands(input, depth, parse_product, additive, Expr::Sum)
+}
+
+fn parse_product(input: ParseStream, depth: usize) -> syn::Result<Expr> {
+    parse_operands(input, depth, parse_unary, multiplicative, Expr::Product)
+}
+
+/// `+` or `-`, consumed.
+fn additive(input: ParseStream) -> syn::Result<Option<(Span, BinOp)>> {
+    let span = input.span();
+    if input.peek(Token![+]) {
+        input.parse::<Token![+]>()?;
+        Ok(Some((span, BinOp::Add)))
+    } else if input.peek(Token![-]) {
+        input.parse::<Token![-]>()?;
+        Ok(Some((span, BinOp::Sub)))
+    } else {
+        Ok(None)
     }
 }
 
-fn parse_product(input: ParseStream) -> syn::Result<Expr> {
-    let mut lhs = parse_unary(input)?;
-    loop {
-        let op = if input.peek(Token![*]) {
-            BinOp::Mul
-        } else if input.peek(Token![/]) {
-            BinOp::Div
-        } else {
-            return Ok(lhs);
-        };
-        let span = input.span();
-        if op == BinOp::Mul {
-            input.parse::<Token![*]>()?;
-        } else {
-            input.parse::<Token![/]>()?;
-        }
-        let rhs = parse_unary(input)?;
-        lhs = Expr::Binary(span, op, Box::new(lhs), Box::new(rhs));
+/// `*` or `/`, consumed.
+fn multiplicative(input: ParseStream) -> syn::Result<Option<(Span, BinOp)>> {
+    let span = input.span();
+    if input.peek(Token![*]) {
+        input.parse::<Token![*]>()?;
+        Ok(Some((span, BinOp::Mul)))
+    } else if input.peek(Token![/]) {
+        input.parse::<Token![/]>()?;
+        Ok(Some((span, BinOp::Div)))
+    } else {
+        Ok(None)
     }
 }
 
-fn parse_unary(input: ParseStream) -> syn::Result<Expr> {
+fn parse_unary(input: ParseStream, depth: usize) -> syn::Result<Expr> {
     if input.peek(Token![-]) {
+        let inner = deeper(input, depth)?;
         let m: Token![-] = input.parse()?;
-        let e = parse_unary(input)?;
+        let e = parse_unary(input, inner)?;
         return Ok(Expr::Neg(m.span, Box::new(e)));
     }
-    parse_power(input)
+    parse_power(input, depth)
 }
 
-fn parse_power(input: ParseStream) -> syn::Result<Expr> {
-    let base = parse_atom(input)?;
+fn parse_power(input: ParseStream, depth: usize) -> syn::Result<Expr> {
+    let base = parse_atom(input, depth)?;
     if input.peek(Token![^]) {
+        let inner = deeper(input, depth)?;
         let c: Token![^] = input.parse()?;
-        let exp = parse_unary(input)?;
+        let exp = parse_unary(input, inner)?;
         return Ok(Expr::Pow(c.span, Box::new(base), Box::new(exp)));
     }
     Ok(base)
@@ -344,24 +425,26 @@ fn parse_number(lit: &Lit) -> syn::Result<(Span, Rational)> {
     Ok((span, r))
 }
 
-fn parse_atom(input: ParseStream) -> syn::Result<Expr> {
+fn parse_atom(input: ParseStream, depth: usize) -> syn::Result<Expr> {
     if input.peek(Lit) {
         let lit: Lit = input.parse()?;
         let (span, r) = parse_number(&lit)?;
         return Ok(Expr::Num(span, r));
     }
     if input.peek(syn::token::Paren) {
+        let depth = deeper(input, depth)?;
         let inner;
         parenthesized!(inner in input);
-        let e = parse_expr(&inner)?;
+        let e = parse_sum(&inner, depth)?;
         if !inner.is_empty() {
             return Err(inner.error("expected an operator or `)`"));
         }
         return Ok(e);
     }
     if input.peek(Token![|]) {
+        let depth = deeper(input, depth)?;
         let bar: Token![|] = input.parse()?;
-        let e = parse_expr(input)?;
+        let e = parse_sum(input, depth)?;
         input
             .parse::<Token![|]>()
             .map_err(|e| syn::Error::new(e.span(), "expected `|` closing the absolute value"))?;
@@ -370,11 +453,12 @@ fn parse_atom(input: ParseStream) -> syn::Result<Expr> {
     if input.peek(Ident) {
         let name: Ident = input.parse()?;
         if input.peek(syn::token::Paren) {
+            let depth = deeper(input, depth)?;
             let inner;
             parenthesized!(inner in input);
             let mut args = Vec::new();
             while !inner.is_empty() {
-                args.push(parse_expr(&inner)?);
+                args.push(parse_sum(&inner, depth)?);
                 if inner.is_empty() {
                     break;
                 }

@@ -100,6 +100,14 @@ fn operand_lists(arena: &mut Arena, roots: &[Id]) -> (BTreeMap<Id, List>, HashSe
     (lists, cheap)
 }
 
+/// Lists longer than this take no part in the extraction: a list of n
+/// operands has n(n − 1)/2 pairs, so a flat sum of 5,000 terms would cost
+/// 12.5 million keys for a saving of a few operations. Sums and products
+/// that the recursion builds stay well below it (the longest in the shipped
+/// models and the pinned growth tables is far shorter, and their op counts
+/// are unchanged by the bound).
+const MAX_PAIRED_OPERANDS: usize = 256;
+
 /// The greedy extraction: while some pair occurs in two lists or more, the
 /// most frequent (ties by key) becomes an operand of its own in every list
 /// that has it.
@@ -107,6 +115,9 @@ fn extract_pairs(lists: &mut BTreeMap<Id, List>, cheap: &HashSet<Id>) -> Vec<Pai
     // Pair occurrences: key → lists containing it.
     let mut occurs: HashMap<Key, BTreeSet<Id>> = HashMap::new();
     for (&lid, list) in lists.iter() {
+        if list.items.len() > MAX_PAIRED_OPERANDS {
+            continue;
+        }
         for key in pairs_of(list, cheap) {
             occurs.entry(key).or_default().insert(lid);
         }

@@ -13,10 +13,10 @@ use std::collections::HashMap;
 
 use syn::Ident;
 
-use crate::ast::{BinOp, Expr};
+use crate::ast::{BinOp, Expr, Operand};
 use crate::check::Model;
 use crate::errors::Errors;
-use crate::sym::{Arena, Func, Id, Sym};
+use crate::sym::{Arena, Func, Id, Rational, Sym};
 use split::Splitter;
 
 /// Symbols of the model's own names.
@@ -150,6 +150,39 @@ fn lower_expr(arena: &mut Arena, names: &HashMap<String, Sym>, e: &Expr) -> syn:
     Ok(id)
 }
 
+/// Chains of more operands than this are lowered by one call of the
+/// n-ary constructor; shorter ones one operator at a time.
+const FOLDED_OPERANDS: usize = 64;
+
+/// A sum or product, its operands lowered by `operand`. A short chain is
+/// folded from the left as it is lowered, `((a ∘ b) ∘ c) ∘ …`, exactly as
+/// the binary tree the grammar describes: the canonical result is the same
+/// either way, but the intermediate nodes fix the arena's ids and with them
+/// the order of the emitted code, which the snapshots pin. A long chain (a
+/// flat sum of 5,000 terms) is one call, linear in its length where the
+/// fold would be quadratic in time and space.
+fn chain<'e>(
+    arena: &mut Arena,
+    operands: impl ExactSizeIterator<Item = &'e Operand>,
+    first: Id,
+    mut operand: impl FnMut(&mut Arena, &'e Operand) -> syn::Result<Id>,
+    nary: fn(&mut Arena, Vec<Id>) -> Id,
+) -> syn::Result<Id> {
+    if operands.len() < FOLDED_OPERANDS {
+        let mut acc = first;
+        for o in operands {
+            let x = operand(arena, o)?;
+            acc = nary(arena, vec![acc, x]);
+        }
+        return Ok(acc);
+    }
+    let mut all = vec![first];
+    for o in operands {
+        all.push(operand(arena, o)?);
+    }
+    Ok(nary(arena, all))
+}
+
 fn lower_node(arena: &mut Arena, names: &HashMap<String, Sym>, e: &Expr) -> syn::Result<Id> {
     Ok(match e {
         Expr::Num(_, r) => arena.num(*r),
@@ -162,20 +195,27 @@ fn lower_node(arena: &mut Arena, names: &HashMap<String, Sym>, e: &Expr) -> syn:
             let a = lower_expr(arena, names, a)?;
             arena.neg(a)
         }
-        Expr::Binary(span, op, a, b) => {
-            let a = lower_expr(arena, names, a)?;
-            let b = lower_expr(arena, names, b)?;
-            match op {
-                BinOp::Add => arena.add2(a, b),
-                BinOp::Sub => arena.sub(a, b),
-                BinOp::Mul => arena.mul2(a, b),
-                BinOp::Div => {
-                    if arena.is_zero(b) {
-                        return Err(syn::Error::new(*span, "division by zero"));
-                    }
-                    arena.div(a, b)
+        Expr::Sum(first, rest) => {
+            let first = lower_expr(arena, names, first)?;
+            let term = |arena: &mut Arena, o: &Operand| {
+                let t = lower_expr(arena, names, &o.expr)?;
+                Ok(if o.op == BinOp::Sub { arena.neg(t) } else { t })
+            };
+            chain(arena, rest.iter(), first, term, Arena::add)?
+        }
+        Expr::Product(first, rest) => {
+            let first = lower_expr(arena, names, first)?;
+            let factor = |arena: &mut Arena, o: &Operand| {
+                let f = lower_expr(arena, names, &o.expr)?;
+                if o.op == BinOp::Mul {
+                    return Ok(f);
                 }
-            }
+                if arena.is_zero(f) {
+                    return Err(syn::Error::new(o.span, "division by zero"));
+                }
+                Ok(arena.pow(f, Rational::MINUS_ONE))
+            };
+            chain(arena, rest.iter(), first, factor, Arena::mul)?
         }
         Expr::Pow(span, base, exp) => {
             let b = lower_expr(arena, names, base)?;

@@ -3,7 +3,7 @@
 
 use proc_macro2::Span;
 
-use crate::ast::{BinOp, Expr};
+use crate::ast::{BinOp, Expr, Operand};
 use crate::check::{Model, Role};
 
 /// Parameters, numbers and `pi` only.
@@ -18,14 +18,12 @@ fn is_constant(e: &Expr, model: &Model) -> bool {
 pub(super) fn nonlinear_use(e: &Expr, name: &str, model: &Model) -> Option<Span> {
     match e {
         Expr::Num(..) | Expr::Ident(_) => None,
-        Expr::Binary(_, BinOp::Add | BinOp::Sub, a, b) => {
-            nonlinear_use(a, name, model).or_else(|| nonlinear_use(b, name, model))
-        }
+        Expr::Sum(first, rest) => Expr::operands(first, rest).find_map(|t| nonlinear_use(t, name, model)),
         Expr::Neg(_, a) => nonlinear_use(a, name, model),
-        Expr::Binary(_, BinOp::Mul, a, b) if is_constant(a, model) => nonlinear_use(b, name, model),
-        Expr::Binary(_, BinOp::Mul | BinOp::Div, a, b) if is_constant(b, model) => {
-            nonlinear_use(a, name, model)
-        }
+        Expr::Product(first, rest) => match scaled_factor(first, rest, model) {
+            Some(f) => nonlinear_use(f, name, model),
+            None => e.find(name),
+        },
         nonlinear => nonlinear.find(name),
     }
 }
@@ -39,12 +37,19 @@ pub(super) fn constant_term<'e>(e: &'e Expr, model: &Model) -> Option<&'e Expr> 
         return Some(e);
     }
     match e {
-        Expr::Binary(_, BinOp::Add | BinOp::Sub, a, b) => {
-            constant_term(a, model).or_else(|| constant_term(b, model))
-        }
+        Expr::Sum(first, rest) => Expr::operands(first, rest).find_map(|t| constant_term(t, model)),
         Expr::Neg(_, a) => constant_term(a, model),
-        Expr::Binary(_, BinOp::Mul, a, b) if constant(a) => constant_term(b, model),
-        Expr::Binary(_, BinOp::Mul | BinOp::Div, a, b) if constant(b) => constant_term(a, model),
+        Expr::Product(first, rest) => scaled_factor(first, rest, model).and_then(|f| constant_term(f, model)),
         _ => None,
     }
+}
+
+/// The one factor of a product that is not constant, if every other factor
+/// is and it is not a divisor: `omega` in `k * omega / t`, none in
+/// `k / omega` or `omega * p_m`.
+fn scaled_factor<'e>(first: &'e Expr, rest: &'e [Operand], model: &Model) -> Option<&'e Expr> {
+    let factors = std::iter::once((BinOp::Mul, first)).chain(rest.iter().map(|o| (o.op, &o.expr)));
+    let mut varying = factors.filter(|(_, f)| !is_constant(f, model));
+    let (op, factor) = varying.next()?;
+    (varying.next().is_none() && op == BinOp::Mul).then_some(factor)
 }

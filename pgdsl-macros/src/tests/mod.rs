@@ -228,7 +228,7 @@ fn growth_is_polynomial_for_linear_chains() {
 /// The growth table of README.md is these pinned counts.
 #[test]
 fn the_readme_growth_table_is_the_pinned_counts() {
-    let readme = include_str!("../../README.md");
+    let readme = include_str!("../../../README.md");
     let marker = "<!-- checked by pgdsl-macros/src/tests.rs: growth -->";
     let table = &readme[readme.find(marker).expect("README growth table marker")..];
     let row = |label: &str| -> Vec<usize> {
@@ -465,3 +465,5 @@ fn fallback_has_the_api_of_the_expansion() {
         assert_eq!(api_good, api(bad_items), "{name}: the fallback's API");
     }
 }
+
+mod limits;
