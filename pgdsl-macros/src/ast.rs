@@ -34,6 +34,8 @@ pub enum Item {
     Output(Output),
     /// `weighting linear;` or `weighting sin;`
     Weighting(Span, WeightingKind),
+    /// `budget = 1_000_000;`: the most operations the expansion may emit.
+    Budget(Span, usize),
 }
 
 pub struct Output {

@@ -29,7 +29,7 @@ pub fn expand(input: TokenStream) -> TokenStream {
 pub fn compile(system: System) -> syn::Result<(Shape, Emitted)> {
     let model = check::check(system)?;
     let mut ir = lower::lower(&model)?;
-    let synthesis = synth::synthesize(&mut ir, model.weighting);
+    let synthesis = synth::synthesize(&mut ir, model.weighting, &model.budget)?;
     if ir.arena.overflowed() {
         return Err(syn::Error::new(
             model.name.span(),
@@ -38,6 +38,10 @@ pub fn compile(system: System) -> syn::Result<(Shape, Emitted)> {
     }
     let shape = Shape::of_model(&model, &ir, &synthesis);
     let mut functions = emit::functions(&shape, &ir, &synthesis);
+    // The budget once more on all functions, before sharing and printing
+    // spend time on them.
+    let estimate = functions.iter().map(|f| f.estimated_ops(&ir.arena)).sum();
+    model.budget.check_estimate(estimate)?;
     // Sharing runs per function: a pair is worth a node only if it occurs
     // twice in the code that one function executes.
     for f in &mut functions {
@@ -45,6 +49,9 @@ pub fn compile(system: System) -> syn::Result<(Shape, Emitted)> {
         f.reroot(roots, &renamed);
     }
     let emitted = emit::emit(&shape, &ir, &synthesis, &functions);
+    if emitted.total_ops() > model.budget.ops {
+        return Err(model.budget.over(emitted.total_ops()));
+    }
     Ok((shape, emitted))
 }
 

@@ -9,6 +9,7 @@ syn::custom_keyword!(disturbance);
 syn::custom_keyword!(interconnection);
 syn::custom_keyword!(output);
 syn::custom_keyword!(weighting);
+syn::custom_keyword!(budget);
 syn::custom_keyword!(linear);
 syn::custom_keyword!(sin);
 syn::custom_keyword!(d);

@@ -28,6 +28,13 @@ use proc_macro::TokenStream;
 /// marks one of the paper's two loops: its generated documentation then
 /// cites the paper's equation numbers, where any other model cites the
 /// general recursion (docs/theory.md §1, §2).
+///
+/// Limits, each a spanned compile error: expressions nest at most
+/// 256 levels (`(…)`, `|…|`, calls, unary `-` and `^` each open one; sums
+/// and products are flat, whatever their length), and the expansion emits
+/// at most 100,000 arithmetic operations unless the declaration raises the
+/// budget with `budget = N;` (checked during the recursion, so a runaway
+/// chain stops early).
 #[proc_macro]
 pub fn backstepping(input: TokenStream) -> TokenStream {
     expand::expand(input.into()).into()

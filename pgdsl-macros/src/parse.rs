@@ -14,6 +14,7 @@
 //!           | attr* "d" "/" "dt" Ident "=" expr ";"
 //!           | "|" Ident "|" "<=" "sum_j" "(" term ("+" term)* ")" ";"
 //!           | "output" (Ident "=")? expr ";"     | "weighting" ("linear" | "sin") ";"
+//!           | "budget" "=" integer ";"
 //! term     := Ident "[" "j" "]" "*" "|" ("sin" "(" Ident "[" "j" "]" ")" | Ident "[" "j" "]") "|"
 //! expr     := product (("+" | "-") product)*
 //! product  := unary (("*" | "/") unary)*
@@ -191,6 +192,22 @@ impl Parse for Item {
             };
             input.parse::<Token![;]>()?;
             Ok(Item::Weighting(k.span, kind))
+        } else if la.peek(kw::budget) {
+            input.parse::<kw::budget>()?;
+            input.parse::<Token![=]>()?;
+            let lit: syn::LitInt = input.parse()?;
+            let ops = lit
+                .base10_parse::<usize>()
+                .ok()
+                .filter(|&n| n > 0)
+                .ok_or_else(|| {
+                    syn::Error::new(
+                        lit.span(),
+                        "the budget is a positive whole number of operations, e.g. `budget = 1_000_000;`",
+                    )
+                })?;
+            input.parse::<Token![;]>()?;
+            Ok(Item::Budget(lit.span(), ops))
         } else {
             Err(unknown_item(input))
         }
@@ -198,7 +215,7 @@ impl Parse for Item {
 }
 
 const ITEMS: &str = "`params`, `z`, `chain`, `input`, `disturbance`, `interconnection`, \
-                     `d/dt x = …`, `|Δ| <= sum_j(…)`, `output` or `weighting`";
+                     `d/dt x = …`, `|Δ| <= sum_j(…)`, `output`, `weighting` or `budget`";
 
 /// "unknown declaration `disturbence` (did you mean `disturbance`?)".
 fn unknown_item(input: ParseStream) -> syn::Error {
@@ -211,6 +228,7 @@ fn unknown_item(input: ParseStream) -> syn::Error {
         "interconnection",
         "output",
         "weighting",
+        "budget",
     ];
     if let Some((word, _)) = input.cursor().ident() {
         let name = word.to_string();

@@ -4,7 +4,7 @@
 use proc_macro2::Span;
 use syn::{Attribute, Ident};
 
-use super::{Cite, MAX_KAPPA};
+use super::{Budget, Cite, MAX_KAPPA};
 use crate::ast::*;
 use crate::errors::Errors;
 
@@ -20,6 +20,7 @@ pub(super) struct Declarations {
     pub bounds: Vec<Bound>,
     pub output: Output,
     pub weighting: Option<(Span, WeightingKind)>,
+    pub budget: Budget,
 }
 
 /// Sorts the items by kind; `None` when the input or the output is missing
@@ -35,6 +36,7 @@ pub(super) fn collect(name: &Ident, items: Vec<Item>, errs: &mut Errors) -> Opti
     let mut bounds: Vec<Bound> = Vec::new();
     let mut output: Option<Output> = None;
     let mut weighting: Option<(Span, WeightingKind)> = None;
+    let mut budget: Option<(Span, usize)> = None;
     for item in items {
         match item {
             Item::Params(s, ps) => once(&mut params, ps, s, "params", errs),
@@ -50,6 +52,7 @@ pub(super) fn collect(name: &Ident, items: Vec<Item>, errs: &mut Errors) -> Opti
                 once(&mut output, o, s, "output", errs)
             }
             Item::Weighting(s, k) => once(&mut weighting, (s, k), s, "weighting", errs),
+            Item::Budget(s, n) => once(&mut budget, (s, n), s, "budget", errs),
         }
     }
     let z = z_block(name, z, errs);
@@ -79,6 +82,7 @@ pub(super) fn collect(name: &Ident, items: Vec<Item>, errs: &mut Errors) -> Opti
         bounds,
         output,
         weighting,
+        budget: Budget::new(name, budget),
     })
 }
 

@@ -13,6 +13,7 @@
 //! phase are collected; a phase whose successors read its result stops the
 //! stage (`Errors::finish`).
 
+pub mod budget;
 mod declarations;
 mod equations;
 mod interconnections;
@@ -26,6 +27,7 @@ use syn::{Attribute, Ident, Visibility};
 
 use crate::ast::*;
 use crate::errors::Errors;
+pub use budget::Budget;
 pub use declarations::paper_attribute;
 pub use suggest::nearest;
 
@@ -95,6 +97,8 @@ pub struct Model {
     pub output: Output,
     pub weighting: WeightingKind,
     pub roles: BTreeMap<String, Role>,
+    /// The most operations the expansion may emit.
+    pub budget: Budget,
 }
 
 impl Model {
@@ -157,6 +161,7 @@ pub fn check(sys: System) -> syn::Result<Model> {
         disturbance,
         interconnections,
         output,
+        budget,
         ..
     } = decls;
     Ok(Model {
@@ -176,5 +181,6 @@ pub fn check(sys: System) -> syn::Result<Model> {
         output,
         weighting,
         roles,
+        budget,
     })
 }

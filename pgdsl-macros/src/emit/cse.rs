@@ -65,10 +65,5 @@ fn cheap(arena: &Arena, node: &Node) -> bool {
 
 /// Arithmetic operations of a node itself (its children counted separately).
 pub fn ops(node: &Node) -> usize {
-    match node {
-        Node::Num(_) | Node::Pi | Node::Sym(_) => 0,
-        Node::Add(xs) | Node::Mul(xs) => xs.len() - 1,
-        Node::Pow(..) | Node::Func(..) | Node::Call(..) | Node::Select { .. } => 1,
-        Node::Poly(_, cs) => 2 * (cs.len() - 1),
-    }
+    node.ops()
 }

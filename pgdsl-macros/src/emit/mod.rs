@@ -115,6 +115,11 @@ pub struct Function {
 }
 
 impl Function {
+    /// The operations of the function's distinct nodes (`Arena::distinct_ops`).
+    pub fn estimated_ops(&self, arena: &crate::sym::Arena) -> usize {
+        arena.distinct_ops(&self.roots)
+    }
+
     /// The function after sharing (`crate::share`): its new roots, the names
     /// carried from the old nodes to the new.
     pub fn reroot(&mut self, roots: Vec<Id>, renamed: &HashMap<Id, Id>) {
@@ -147,9 +152,15 @@ pub fn functions(shape: &Shape, ir: &Ir, syn: &Synthesis) -> Vec<Function> {
 
 pub struct Emitted {
     pub items: TokenStream,
-    #[cfg_attr(not(test), allow(dead_code))]
-    /// Emitted arithmetic operations, per function and in all.
+    /// Emitted arithmetic operations, per function.
     pub ops: Vec<(String, usize)>,
+}
+
+impl Emitted {
+    /// Emitted arithmetic operations in all (the `OPS` of the expansion).
+    pub fn total_ops(&self) -> usize {
+        self.ops.iter().map(|(_, n)| n).sum()
+    }
 }
 
 /// The items of the model: its functions printed, in the item templates.

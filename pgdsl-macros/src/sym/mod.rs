@@ -111,6 +111,17 @@ pub enum Node {
 }
 
 impl Node {
+    /// Arithmetic operations of the node itself (its children counted
+    /// separately): what printing it costs.
+    pub fn ops(&self) -> usize {
+        match self {
+            Node::Num(_) | Node::Pi | Node::Sym(_) => 0,
+            Node::Add(xs) | Node::Mul(xs) => xs.len() - 1,
+            Node::Pow(..) | Node::Func(..) | Node::Call(..) | Node::Select { .. } => 1,
+            Node::Poly(_, cs) => 2 * (cs.len() - 1),
+        }
+    }
+
     /// Children in a fixed order.
     pub fn children(&self) -> Vec<Id> {
         match self {
@@ -160,6 +171,23 @@ impl Arena {
     /// stage, which builds nested sums on purpose after all algebra is done.
     pub fn raw(&mut self, node: Node) -> Id {
         self.intern(node)
+    }
+
+    /// Operations of the distinct nodes reachable from `roots`: what code
+    /// for them costs when every repeated node is computed once, before the
+    /// sharing stage extracts pairs. One pass over the DAG; the expansion
+    /// budget watches it while the recursion runs.
+    pub fn distinct_ops(&self, roots: &[Id]) -> usize {
+        let mut seen = std::collections::HashSet::new();
+        let mut stack: Vec<Id> = roots.to_vec();
+        let mut total = 0;
+        while let Some(id) = stack.pop() {
+            if seen.insert(id) {
+                total += self.node(id).ops();
+                stack.extend(self.node(id).children());
+            }
+        }
+        total
     }
 
     pub fn node(&self, id: Id) -> &Node {

@@ -20,6 +20,7 @@ mod recursion;
 mod weighting;
 
 use crate::ast::WeightingKind;
+use crate::check::Budget;
 use crate::lower::Ir;
 use crate::sym::{Id, Sym};
 
@@ -142,13 +143,15 @@ impl Synthesis {
 
 /// The recursion, step by step: the design symbols, the z-block quantities,
 /// ξ₁*, steps 1..r, the certificate, and the weighting helpers.
-pub fn synthesize(ir: &mut Ir, weighting: WeightingKind) -> Synthesis {
+/// Stops at the step whose virtual control alone is over the budget
+/// (`Budget::check_estimate`).
+pub fn synthesize(ir: &mut Ir, weighting: WeightingKind, budget: &Budget) -> syn::Result<Synthesis> {
     let design = design::design_syms(ir, weighting);
     let z_block = recursion::z_block(ir, &design);
-    let rec = recursion::recursion(ir, &design, &z_block);
+    let rec = recursion::recursion(ir, &design, &z_block, budget)?;
     let cert = certificate::certificate(ir, &design, &z_block, &rec);
     let weighting = weighting::helpers(ir, &design, &rec, &cert);
-    Synthesis {
+    Ok(Synthesis {
         design,
         pz: z_block.pz,
         s: z_block.s,
@@ -163,5 +166,5 @@ pub fn synthesize(ir: &mut Ir, weighting: WeightingKind) -> Synthesis {
         phi_helpers: weighting.helpers,
         phi_calls: weighting.calls,
         constants: weighting.constants,
-    }
+    })
 }

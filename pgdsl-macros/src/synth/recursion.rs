@@ -2,6 +2,7 @@
 //! first virtual control ξ₁*, and steps m = 1..r up to the control u.
 
 use super::{DesignSyms, PhiSyms, Step};
+use crate::check::Budget;
 use crate::lower::Ir;
 use crate::sym::{Arena, Callee, Id, Rational};
 
@@ -79,11 +80,23 @@ pub(super) struct Recursion {
 }
 
 /// ξ₁*, then each step's `ξ_{m+1}*` from `ξ_m*`; the last is the control.
-pub(super) fn recursion(ir: &mut Ir, design: &DesignSyms, zb: &ZBlock) -> Recursion {
+///
+/// Each `ξ_{m+1}*` and each gradient `∂ξ_m*/∂x` is an emitted function of
+/// its own (`xi_star_{m+1}` or `control`, `grad_xi_star_m`), so their sizes
+/// summed so far are a lower bound of the expansion's estimate: held
+/// against the budget after every step, they stop a runaway chain at the
+/// step that overruns the budget, not after the last one.
+pub(super) fn recursion(
+    ir: &mut Ir,
+    design: &DesignSyms,
+    zb: &ZBlock,
+    budget: &Budget,
+) -> syn::Result<Recursion> {
     let mut xi_star = first_virtual_control(ir, zb);
     let mut n_d = usize::from(!ir.arena.is_zero(ir.k0));
     let mut splits: Vec<usize> = ir.level.iter().map(|&l| usize::from(l == 0)).collect();
     let mut steps: Vec<Step> = Vec::new();
+    let mut emitted_so_far = 0;
     for m in 1..=ir.r {
         let prev_tilde = steps.last().and_then(|s: &Step| s.xi_tilde);
         let (step, next) = step(ir, design, zb, m, xi_star, prev_tilde);
@@ -93,6 +106,8 @@ pub(super) fn recursion(ir: &mut Ir, design: &DesignSyms, zb: &ZBlock) -> Recurs
         }
         steps.push(step);
         xi_star = next;
+        emitted_so_far += ir.arena.distinct_ops(&steps[m - 1].grad) + ir.arena.distinct_ops(&[xi_star]);
+        budget.check_estimate(emitted_so_far)?;
     }
     steps.push(Step {
         xi_star,
@@ -102,7 +117,7 @@ pub(super) fn recursion(ir: &mut Ir, design: &DesignSyms, zb: &ZBlock) -> Recurs
         kappa_d: None,
         kappa_s: Vec::new(),
     });
-    Recursion { steps, n_d, splits }
+    Ok(Recursion { steps, n_d, splits })
 }
 
 /// Step 0: `ξ₁* = −[ε s + φ' s (k₀²/(2τ) + ½ Σρ Σ g_s²)]`, eqs. (42), (72).

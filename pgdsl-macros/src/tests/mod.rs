@@ -229,7 +229,7 @@ fn growth_is_polynomial_for_linear_chains() {
 #[test]
 fn the_readme_growth_table_is_the_pinned_counts() {
     let readme = include_str!("../../../README.md");
-    let marker = "<!-- checked by pgdsl-macros/src/tests.rs: growth -->";
+    let marker = "<!-- checked by pgdsl-macros/src/tests/mod.rs: growth -->";
     let table = &readme[readme.find(marker).expect("README growth table marker")..];
     let row = |label: &str| -> Vec<usize> {
         let line = table
@@ -466,4 +466,5 @@ fn fallback_has_the_api_of_the_expansion() {
     }
 }
 
+mod budget;
 mod limits;
