@@ -35,6 +35,12 @@ use proc_macro::TokenStream;
 /// at most 100,000 arithmetic operations unless the declaration raises the
 /// budget with `budget = N;` (checked during the recursion, so a runaway
 /// chain stops early).
+///
+/// Drifts must be defined and smooth at the origin of the states: a
+/// division by, a negative or fractional power of, or a logarithm of an
+/// expression that is zero there is refused at its operator, as is a chain
+/// drift with a constant term, unless the equation says why it is safe,
+/// `#[origin_safe("…")]` (see `lower/origin.rs`).
 #[proc_macro]
 pub fn backstepping(input: TokenStream) -> TokenStream {
     expand::expand(input.into()).into()

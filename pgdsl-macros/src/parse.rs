@@ -11,7 +11,7 @@
 //!           | "z" "=" "[" Ident,* "]" ";"        | "chain" "=" "[" Ident,* "]" ";"
 //!           | "input" Ident ";"                   | "disturbance" Ident ";"
 //!           | "interconnection" Ident,* ";"
-//!           | attr* "d" "/" "dt" Ident "=" expr ";"
+//!           | attr* "d" "/" "dt" Ident "=" expr ";"   (attr `#[origin_safe("why")]`: `lower::origin`)
 //!           | "|" Ident "|" "<=" "sum_j" "(" term ("+" term)* ")" ";"
 //!           | "output" (Ident "=")? expr ";"     | "weighting" ("linear" | "sin") ";"
 //!           | "budget" "=" integer ";"

@@ -6,6 +6,7 @@
 //! differentiation, which proves the form instead of pattern-matching it:
 //! an expression is linear in `v` when `∂/∂v` is free of the states and `f(0) = 0`.
 
+mod origin;
 mod spans;
 mod split;
 
@@ -108,6 +109,9 @@ pub fn lower(model: &Model) -> syn::Result<Ir> {
     }
     errs.finish()?;
     let output_expr = output_expr.expect("checked above");
+    let mut errs = Errors::new();
+    origin::check(model, &mut errs);
+    errs.finish()?;
 
     let mut sp = Splitter {
         arena,

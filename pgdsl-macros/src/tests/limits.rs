@@ -103,3 +103,64 @@ fn a_flat_product_of_five_thousand_factors_expands() {
     let drift = format!("-p_e / t_d0 * {}", ratios.join(" * "));
     assert_eq!(first_error(with_chain_drift(&drift)), None);
 }
+
+/// Issue 12, item 4: drifts undefined or not smooth at the equilibrium are
+/// refused at their operator; `#[origin_safe("…")]` on the equation accepts
+/// them, a constant term in a chain drift is refused.
+#[test]
+fn laws_undefined_at_the_equilibrium_are_refused() {
+    let cases = [
+        (
+            "-p_e / t_d0 + omega / delta",
+            "omega ",
+            "division by an expression",
+        ),
+        ("-p_e / t_d0 + p_e * omega^(-1)", "p_e * omega", "negative power"),
+        ("-p_e / t_d0 + ln(omega)", "", "logarithm"),
+        ("-p_e / t_d0 + p_e^(1/3)", "p_e", "fractional power"),
+        ("-p_e / t_d0 + omega * p_e^2.5", "omega * p_e", "fractional power"),
+        ("-p_e / t_d0 + sqrt(omega^2)", "", "fractional power"),
+        (
+            "-p_e / t_d0 + omega / (delta * (1 + p_e))",
+            "omega ",
+            "division by an expression",
+        ),
+    ];
+    let prefix = "            d/dt p_e = ";
+    for (drift, before_operator, what) in cases {
+        let (msg, line, column) =
+            first_error(with_chain_drift(drift)).unwrap_or_else(|| panic!("{drift} is refused"));
+        assert!(msg.contains(what), "{drift}: {msg}");
+        assert!(msg.contains("origin_safe"), "{drift}: says how to opt out: {msg}");
+        assert_eq!(line, 10, "{drift}");
+        let at = prefix.len() + "-p_e / t_d0 + ".len() + before_operator.len();
+        assert_eq!(column, at, "{drift}: {msg}");
+        let safe = with_chain_drift(drift).to_string().replacen(
+            "d / dt p_e",
+            "# [origin_safe (\"p_e is the absolute power, never 0\")] d / dt p_e",
+            1,
+        );
+        assert_eq!(
+            first_error(safe.parse().expect("lexes")),
+            None,
+            "{drift} with origin_safe"
+        );
+    }
+    // Defined at the origin: a divisor, a logarithm or a root that is not 0 there.
+    for drift in [
+        "-p_e / t_d0 + omega / (1 + delta^2)",
+        "-p_e / t_d0 + ln(1 + omega^2)",
+        "-p_e / t_d0 + sqrt(1 + p_e^2) - 1",
+    ] {
+        assert_eq!(first_error(with_chain_drift(drift)), None, "{drift}");
+    }
+    let (msg, ..) = first_error(with_chain_drift("-p_e / t_d0 + k")).expect("a constant term");
+    assert!(msg.contains("f_m(0) = 0"), "{msg}");
+    let empty = with_chain_drift("omega / delta").to_string().replacen(
+        "d / dt p_e",
+        "# [origin_safe (\"\")] d / dt p_e",
+        1,
+    );
+    let (msg, ..) = first_error(empty.parse().expect("lexes")).expect("a reason is required");
+    assert!(msg.contains("say why"), "{msg}");
+}
