@@ -25,13 +25,16 @@ impl Arena {
         }
         let (c, rest) = self.split_coefficient(a);
         match f {
+            // A number is its coefficient times 1: `sin(−2) = −sin 2`.
             Func::Sin | Func::Sign if c.is_negative() => {
-                let pos = self.scale(c.neg(), rest.expect("nonconstant"));
+                let rest = rest.unwrap_or_else(|| self.one());
+                let pos = self.scale(c.neg(), rest);
                 let v = self.func(f, pos);
                 return self.neg(v);
             }
             Func::Cos if c.is_negative() => {
-                let pos = self.scale(c.neg(), rest.expect("nonconstant"));
+                let rest = rest.unwrap_or_else(|| self.one());
+                let pos = self.scale(c.neg(), rest);
                 return self.func(f, pos);
             }
             Func::Abs => {

@@ -134,6 +134,15 @@ fn canonical_forms() {
             let n = a.neg(v.x);
             (a.cos(n), a.cos(v.x))
         }),
+        ("sin(−2) = −sin 2 (a number; found by the fuzzer)", |a, _| {
+            let (m2, p2) = (a.int(-2), a.int(2));
+            let s = a.sin(p2);
+            (a.sin(m2), a.neg(s))
+        }),
+        ("cos(−2) = cos 2", |a, _| {
+            let (m2, p2) = (a.int(-2), a.int(2));
+            (a.cos(m2), a.cos(p2))
+        }),
         ("|−2a| = 2|a|", |a, v| {
             let t = a.scale(q(-2, 1), v.x);
             let ab = a.func(Func::Abs, v.x);
