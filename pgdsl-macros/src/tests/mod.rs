@@ -467,4 +467,5 @@ fn fallback_has_the_api_of_the_expansion() {
 }
 
 mod budget;
+mod fuzz;
 mod limits;
