@@ -109,9 +109,6 @@ pub fn lower(model: &Model) -> syn::Result<Ir> {
     }
     errs.finish()?;
     let output_expr = output_expr.expect("checked above");
-    let mut errs = Errors::new();
-    origin::check(model, &mut errs);
-    errs.finish()?;
 
     let mut sp = Splitter {
         arena,
@@ -121,6 +118,10 @@ pub fn lower(model: &Model) -> syn::Result<Ir> {
     };
     let parts = sp.split(rhs, output_expr);
     sp.errs.finish()?;
+    // After the form: an input under a root is first of all not linear.
+    let mut errs = Errors::new();
+    origin::check(model, &mut errs);
+    errs.finish()?;
     Ok(Ir {
         arena: sp.arena,
         syms,
