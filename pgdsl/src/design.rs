@@ -241,4 +241,14 @@ pub enum DesignError {
         model: &'static str,
         reason: String,
     },
+    #[error(
+        "subsystem {subsystem} ({model}): `{function}` is {value} at the equilibrium (all states 0): \
+         the law is undefined there for these parameters"
+    )]
+    NotFiniteAtOrigin {
+        subsystem: usize,
+        model: &'static str,
+        function: String,
+        value: f64,
+    },
 }

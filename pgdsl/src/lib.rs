@@ -27,6 +27,7 @@ pub mod design;
 pub mod domination;
 pub mod linalg;
 pub mod model;
+pub mod origin;
 pub mod riccati;
 pub mod verify;
 pub mod weighting;

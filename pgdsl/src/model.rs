@@ -87,6 +87,9 @@ pub fn interconnect<M: Model>(
         .zip(&solution.subsystems)
         .map(|((p, d, _), s)| M::from_solution(*p, d, s, solution.sum_rho))
         .collect::<Result<Vec<_>, _>>()?;
+    for (i, controller) in controllers.iter().enumerate() {
+        crate::origin::check_at_origin(i, controller)?;
+    }
     Ok(Designed {
         controllers,
         plans,
