@@ -49,6 +49,15 @@ pub struct Output {
 pub struct Param {
     pub attrs: Vec<Attribute>,
     pub name: Ident,
+    /// `h > 0`: checked by the generated `plan`.
+    pub constraint: Option<Constraint>,
+}
+
+/// `name op bound` on a parameter, e.g. `h > 0` or `damping >= 0`.
+#[derive(Clone, Copy)]
+pub struct Constraint {
+    pub op: &'static str,
+    pub bound: Rational,
 }
 
 pub struct Equation {

@@ -29,6 +29,10 @@ use proc_macro::TokenStream;
 /// cites the paper's equation numbers, where any other model cites the
 /// general recursion (docs/theory.md §1, §2).
 ///
+/// A parameter may be constrained, `params { h > 0, damping >= 0 }`; the
+/// generated `plan` checks each constraint and returns
+/// `DesignError::ParamConstraint` naming the parameter and its value.
+///
 /// Limits, each a spanned compile error: expressions nest at most
 /// 256 levels (`(…)`, `|…|`, calls, unary `-` and `^` each open one; sums
 /// and products are flat, whatever their length), and the expansion emits

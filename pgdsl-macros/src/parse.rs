@@ -7,7 +7,7 @@
 //! ```text
 //! system   := attr* vis "system" Ident "{" item* "}"
 //!             (attr `#[paper(excitation)]` / `#[paper(steam_valve)]`: cite the paper, `check::Cite`)
-//! item     := "params" "{" (attr* Ident),* "}"
+//! item     := "params" "{" (attr* Ident (cmp "-"? number)?),* "}"   (cmp: > >= < <= !=)
 //!           | "z" "=" "[" Ident,* "]" ";"        | "chain" "=" "[" Ident,* "]" ";"
 //!           | "input" Ident ";"                   | "disturbance" Ident ";"
 //!           | "interconnection" Ident,* ";"
@@ -247,8 +247,43 @@ impl Parse for Param {
         Ok(Param {
             attrs: input.call(Attribute::parse_outer)?,
             name: input.parse()?,
+            constraint: parse_constraint(input)?,
         })
     }
+}
+
+/// `> 0`, `>= -1.5`, … after a parameter's name, or nothing.
+fn parse_constraint(input: ParseStream) -> syn::Result<Option<Constraint>> {
+    let op = if input.peek(Token![>=]) {
+        input.parse::<Token![>=]>()?;
+        ">="
+    } else if input.peek(Token![<=]) {
+        input.parse::<Token![<=]>()?;
+        "<="
+    } else if input.peek(Token![!=]) {
+        input.parse::<Token![!=]>()?;
+        "!="
+    } else if input.peek(Token![>]) {
+        input.parse::<Token![>]>()?;
+        ">"
+    } else if input.peek(Token![<]) {
+        input.parse::<Token![<]>()?;
+        "<"
+    } else {
+        return Ok(None);
+    };
+    let negative = input.peek(Token![-]);
+    if negative {
+        input.parse::<Token![-]>()?;
+    }
+    if !input.peek(Lit) {
+        return Err(input.error(format!(
+            "a parameter constraint compares with a number, e.g. `h > 0` (found `{op}` and no number)"
+        )));
+    }
+    let (_, bound) = parse_number(&input.parse()?)?;
+    let bound = if negative { bound.neg() } else { bound };
+    Ok(Some(Constraint { op, bound }))
 }
 
 /// `|gamma| <= sum_j(coef[j] * |sin(delta[j])| + …);`

@@ -241,6 +241,14 @@ pub enum DesignError {
         model: &'static str,
         reason: String,
     },
+    #[error("{model}: parameter `{param}` = {} must satisfy `{param} {op} {}`", number(*.value), number(*.bound))]
+    ParamConstraint {
+        model: &'static str,
+        param: &'static str,
+        value: f64,
+        op: &'static str,
+        bound: f64,
+    },
     #[error(
         "subsystem {subsystem} ({model}): `{function}` is {value} at the equilibrium (all states 0): \
          the law is undefined there for these parameters"
@@ -251,4 +259,15 @@ pub enum DesignError {
         function: String,
         value: f64,
     },
+}
+
+/// A number for a message: plain where it reads well, `{:e}` where it is
+/// extreme (`1e300`, `1e-12`), so that no message prints 300 digits.
+pub fn number(x: f64) -> String {
+    let a = x.abs();
+    if x.is_finite() && a != 0.0 && !(1e-4..1e6).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
 }

@@ -83,6 +83,35 @@ pub fn check_chain_gains(info: &'static ModelInfo, gains: &[f64]) -> Result<(), 
 
 /// Builds the checked [`Plan`] of one subsystem.
 #[allow(clippy::too_many_arguments)]
+/// A declared parameter constraint, `name op bound` (`h > 0`): a NaN
+/// satisfies none.
+pub fn check_param(
+    info: &'static ModelInfo,
+    param: &'static str,
+    value: f64,
+    op: &'static str,
+    bound: f64,
+) -> Result<(), DesignError> {
+    let holds = match op {
+        ">" => value > bound,
+        ">=" => value >= bound,
+        "<" => value < bound,
+        "<=" => value <= bound,
+        "!=" => value != bound && !value.is_nan(),
+        _ => unreachable!("the macro emits only > >= < <= !="),
+    };
+    if holds {
+        return Ok(());
+    }
+    Err(DesignError::ParamConstraint {
+        model: info.name,
+        param,
+        value,
+        op,
+        bound,
+    })
+}
+
 pub fn plan(
     info: &'static ModelInfo,
     a: &[f64],

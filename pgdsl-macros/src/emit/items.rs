@@ -107,6 +107,14 @@ fn design_glue(shape: &Shape) -> TokenStream {
             quote! { ::pgdsl::Weighting::Sin { l: self.phi_l, k: self.phi_k, lambda_max: self.lambda_max } },
         ),
     };
+    // Declared constraints (`h > 0`), checked first; none are emitted for a
+    // model that declares none.
+    let param_checks = shape.params.iter().filter_map(|p| {
+        let c = p.constraint?;
+        let (field, name, op) = (&p.name, p.name.to_string(), c.op);
+        let bound = proc_macro2::Literal::f64_unsuffixed(c.bound.to_f64());
+        Some(quote! { ::pgdsl::__private::check_param(&Self::INFO, #name, params.#field, #op, #bound)?; })
+    });
     let out_docs = if shape.output_docs.is_empty() {
         ".".to_owned()
     } else {
@@ -122,6 +130,7 @@ fn design_glue(shape: &Shape) -> TokenStream {
                 design: &::pgdsl::Design,
                 bounds: &#bounds_ty,
             ) -> ::core::result::Result<::pgdsl::Plan, ::pgdsl::DesignError> {
+                #(#param_checks)*
                 ::pgdsl::__private::plan(
                     &Self::INFO,
                     &Self::a_matrix(params).concat(),

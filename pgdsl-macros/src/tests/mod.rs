@@ -469,3 +469,4 @@ fn fallback_has_the_api_of_the_expansion() {
 mod budget;
 mod fuzz;
 mod limits;
+mod params;
