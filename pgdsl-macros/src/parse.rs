@@ -378,13 +378,16 @@ pub fn parse_expr(input: ParseStream) -> syn::Result<Expr> {
     parse_sum(input, 0)
 }
 
+/// Consumes the next operator of one precedence level, if there is one.
+type Operator = fn(ParseStream) -> syn::Result<Option<(Span, BinOp)>>;
+
 /// `operand (op operand)*` with the operators of one precedence level,
 /// collected flat: a loop, not a recursion per operand.
 fn parse_operands(
     input: ParseStream,
     depth: usize,
     operand: fn(ParseStream, usize) -> syn::Result<Expr>,
-    operator: fn(ParseStream) -> syn::Result<Option<(Span, BinOp)>>,
+    operator: Operator,
     node: fn(Box<Expr>, Vec<Operand>) -> Expr,
 ) -> syn::Result<Expr> {
     let first = operand(input, depth)?;

@@ -61,7 +61,8 @@ fn parameters_within_their_constraints_plan() {
 
 #[test]
 fn a_violated_constraint_names_the_parameter_and_its_value() {
-    let cases: [(fn(&mut ConstrainedParams), &str, &str); 7] = [
+    type Spoil = fn(&mut ConstrainedParams);
+    let cases: [(Spoil, &str, &str); 7] = [
         (|p| p.h = -4.0, "h", "parameter `h` = -4 must satisfy `h > 0`"),
         (|p| p.h = 0.0, "h", "parameter `h` = 0 must satisfy `h > 0`"),
         (
