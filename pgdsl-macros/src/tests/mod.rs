@@ -381,7 +381,7 @@ fn emitted_tokens_point_at_their_dsl_lines() {
         .windows(3)
         .find(|w| w[0].0 == "pub" && w[1].0 == "t_d0" && w[2].0 == ":")
         .expect("the field t_d0");
-    assert_eq!(field[1].1, line_of(file, "t_d0,"));
+    assert_eq!(field[1].1, line_of(file, "t_d0 > 0,"));
     // And nothing at the call site (line 0 outside a compiler): every token
     // has a location of its own.
     assert!(

@@ -16,13 +16,13 @@ backstepping! {
     pub system Excitation {
         params {
             /// Inertia constant H (s).
-            h,
+            h > 0,
             /// Damping constant D (p.u.).
-            damping,
+            damping >= 0,
             /// Synchronous speed ω0 (rad/s).
-            omega0,
+            omega0 > 0,
             /// Direct-axis transient open-circuit time constant T'd0 (s).
-            t_d0,
+            t_d0 > 0,
         }
         z = [delta, omega];
         chain = [p_e];

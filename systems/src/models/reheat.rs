@@ -21,21 +21,21 @@ backstepping! {
     pub system ReheatSteamValve {
         params {
             /// Inertia constant H (s).
-            h,
+            h > 0,
             /// Damping constant D (p.u.).
-            damping,
+            damping >= 0,
             /// Synchronous speed ω0 (rad/s).
-            omega0,
+            omega0 > 0,
             /// Reheater time constant T_RH (s).
-            t_rh,
+            t_rh > 0,
             /// Steam-chest (high-pressure) time constant T_m (s).
-            t_m,
+            t_m > 0,
             /// Turbine gain K_m.
             k_m,
             /// Governor time constant T_e (s).
-            t_e,
+            t_e > 0,
             /// Regulation constant R (p.u.).
-            r,
+            r > 0,
             /// Governor gain K_e.
             k_e,
         }
