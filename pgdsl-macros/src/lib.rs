@@ -28,6 +28,23 @@ use proc_macro::TokenStream;
 /// marks one of the paper's two loops: its generated documentation then
 /// cites the paper's equation numbers, where any other model cites the
 /// general recursion (docs/theory.md §1, §2).
+///
+/// A parameter may be constrained, `params { h > 0, damping >= 0 }`; the
+/// generated `plan` checks each constraint and returns
+/// `DesignError::ParamConstraint` naming the parameter and its value.
+///
+/// Limits, each a spanned compile error: expressions nest at most
+/// 256 levels (`(…)`, `|…|`, calls, unary `-` and `^` each open one; sums
+/// and products are flat, whatever their length), and the expansion emits
+/// at most 100,000 arithmetic operations unless the declaration raises the
+/// budget with `budget = N;` (checked during the recursion, so a runaway
+/// chain stops early).
+///
+/// Drifts must be defined and smooth at the origin of the states: a
+/// division by, a negative or fractional power of, or a logarithm of an
+/// expression that is zero there is refused at its operator, as is a chain
+/// drift with a constant term, unless the equation says why it is safe,
+/// `#[origin_safe("…")]` (see `lower/origin.rs`).
 #[proc_macro]
 pub fn backstepping(input: TokenStream) -> TokenStream {
     expand::expand(input.into()).into()

@@ -228,8 +228,8 @@ fn growth_is_polynomial_for_linear_chains() {
 /// The growth table of README.md is these pinned counts.
 #[test]
 fn the_readme_growth_table_is_the_pinned_counts() {
-    let readme = include_str!("../../README.md");
-    let marker = "<!-- checked by pgdsl-macros/src/tests.rs: growth -->";
+    let readme = include_str!("../../../README.md");
+    let marker = "<!-- checked by pgdsl-macros/src/tests/mod.rs: growth -->";
     let table = &readme[readme.find(marker).expect("README growth table marker")..];
     let row = |label: &str| -> Vec<usize> {
         let line = table
@@ -381,7 +381,7 @@ fn emitted_tokens_point_at_their_dsl_lines() {
         .windows(3)
         .find(|w| w[0].0 == "pub" && w[1].0 == "t_d0" && w[2].0 == ":")
         .expect("the field t_d0");
-    assert_eq!(field[1].1, line_of(file, "t_d0,"));
+    assert_eq!(field[1].1, line_of(file, "t_d0 > 0,"));
     // And nothing at the call site (line 0 outside a compiler): every token
     // has a location of its own.
     assert!(
@@ -465,3 +465,8 @@ fn fallback_has_the_api_of_the_expansion() {
         assert_eq!(api_good, api(bad_items), "{name}: the fallback's API");
     }
 }
+
+mod budget;
+mod fuzz;
+mod limits;
+mod params;
