@@ -1,0 +1,106 @@
+//! Benchmarks of the generated laws and of whole runs (`cargo bench --bench laws_and_runs`).
+//!
+//! - one evaluation of the excitation law (49) and of the steam-valve law (84) of the paper's
+//!   design files, gen 1, over a fixed set of states in the peer harness's ranges;
+//! - one paper case (case 2, derived law, single reading, 6 s, trace recorded and not);
+//! - the CCT of case 2's fault under the derived law (the scan and bisection of `pgdsl cct`).
+//!
+//! Timings against a peer, side by side in one run: `cargo run --release --example
+//! bench_peers -- DIR` (docs/performance.md).
+
+use divan::{Bencher, black_box};
+use systems::analysis::{CctOptions, case_cct, design, prepare, simulate_case};
+use systems::cases::{ControllerKind, LineReading, paper_case};
+use systems::controllers::paper_design;
+use systems::design_file::{ControlLoop, DesignedLoop};
+
+fn main() {
+    divan::main();
+}
+
+/// 1024 states spread over `ranges` (a deterministic lattice walk, no RNG needed).
+fn states(ranges: &[(f64, f64)]) -> Vec<Vec<f64>> {
+    (0..1024)
+        .map(|k| {
+            ranges
+                .iter()
+                .enumerate()
+                .map(|(j, &(lo, hi))| {
+                    let u = ((k * (2 * j + 3) * 7919) % 1024) as f64 / 1023.0;
+                    lo + (hi - lo) * u
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn law_bench(bencher: Bencher, control_loop: ControlLoop, ranges: &[(f64, f64)]) {
+    let designed: DesignedLoop = paper_design(control_loop).expect("the paper's design file designs");
+    let x = states(ranges);
+    let law = designed.controllers()[0];
+    let mut k = 0;
+    bencher.bench_local(|| {
+        k = (k + 1) % x.len();
+        law.control(black_box(&x[k]))
+    });
+}
+
+/// One evaluation of the excitation law (49), gen 1.
+#[divan::bench]
+fn excitation_law(bencher: Bencher) {
+    law_bench(
+        bencher,
+        ControlLoop::Excitation,
+        &[(-1.5, 1.5), (-5.0, 5.0), (-1.0, 1.0)],
+    );
+}
+
+/// One evaluation of the steam-valve law (84), gen 1.
+#[divan::bench]
+fn steam_valve_law(bencher: Bencher) {
+    law_bench(
+        bencher,
+        ControlLoop::SteamValve,
+        &[(-2.5, 2.5), (-3.0, 3.0), (0.0, 1.2), (0.0, 1.2)],
+    );
+}
+
+/// Case 2, derived law, single reading: one 6 s run with or without its trace.
+#[divan::bench(args = [true, false], sample_count = 20)]
+fn paper_case_2(bencher: Bencher, record_trace: bool) {
+    let case = paper_case(2).expect("case 2 loads");
+    let the_design = design(&case, &[ControllerKind::Derived])
+        .expect("case 2 designs")
+        .expect("case 2 has a derived law");
+    let prepared = prepare(&case, LineReading::Single).expect("case 2 initializes");
+    bencher.bench_local(|| {
+        simulate_case(
+            &case,
+            &prepared,
+            ControllerKind::Derived,
+            Some(&the_design),
+            record_trace,
+        )
+        .expect("case 2 runs")
+    });
+}
+
+/// The CCT of case 2's fault under the derived law (scan and bisection, 1 ms tolerance).
+#[divan::bench(sample_count = 5)]
+fn cct_case_2(bencher: Bencher) {
+    let case = paper_case(2).expect("case 2 loads");
+    let the_design = design(&case, &[ControllerKind::Derived])
+        .expect("case 2 designs")
+        .expect("case 2 has a derived law");
+    let prepared = prepare(&case, LineReading::Single).expect("case 2 initializes");
+    bencher.bench_local(|| {
+        case_cct(
+            &case,
+            &prepared,
+            ControllerKind::Derived,
+            Some(&the_design),
+            &CctOptions::default(),
+        )
+        .expect("the CCT search runs")
+    });
+}
