@@ -277,8 +277,13 @@ fn parse_constraint(input: ParseStream) -> syn::Result<Option<Constraint>> {
         input.parse::<Token![-]>()?;
     }
     if !input.peek(Lit) {
+        // Name what stands where the number should be: another parameter, an expression, …
+        let found = input
+            .cursor()
+            .token_tree()
+            .map_or_else(|| "nothing".to_string(), |(tt, _)| format!("`{tt}`"));
         return Err(input.error(format!(
-            "a parameter constraint compares with a number, e.g. `h > 0` (found `{op}` and no number)"
+            "a parameter constraint compares with a number, e.g. `h > 0`: found {found} after `{op}`"
         )));
     }
     let (_, bound) = parse_number(&input.parse()?)?;
