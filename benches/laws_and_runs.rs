@@ -9,8 +9,8 @@
 //! bench_peers -- DIR` (docs/performance.md).
 
 use divan::{Bencher, black_box};
-use systems::analysis::{CctOptions, case_cct, design, prepare, simulate_case};
-use systems::cases::{ControllerKind, LineReading, paper_case};
+use systems::analysis::{CctOptions, Prepared, case_cct, design, prepare, simulate_case};
+use systems::cases::{Case, ControllerKind, LineReading, paper_case};
 use systems::controllers::paper_design;
 use systems::design_file::{ControlLoop, DesignedLoop};
 
@@ -65,14 +65,20 @@ fn steam_valve_law(bencher: Bencher) {
     );
 }
 
-/// Case 2, derived law, single reading: one 6 s run with or without its trace.
-#[divan::bench(args = [true, false], sample_count = 20)]
-fn paper_case_2(bencher: Bencher, record_trace: bool) {
+/// Case 2 with its derived design, prepared for the single reading.
+fn case_2() -> (Case, DesignedLoop, Prepared) {
     let case = paper_case(2).expect("case 2 loads");
     let the_design = design(&case, &[ControllerKind::Derived])
         .expect("case 2 designs")
         .expect("case 2 has a derived law");
     let prepared = prepare(&case, LineReading::Single).expect("case 2 initializes");
+    (case, the_design, prepared)
+}
+
+/// Case 2, derived law, single reading: one 6 s run with or without its trace.
+#[divan::bench(args = [true, false], sample_count = 20)]
+fn paper_case_2(bencher: Bencher, record_trace: bool) {
+    let (case, the_design, prepared) = case_2();
     bencher.bench_local(|| {
         simulate_case(
             &case,
@@ -88,11 +94,7 @@ fn paper_case_2(bencher: Bencher, record_trace: bool) {
 /// The CCT of case 2's fault under the derived law (scan and bisection, 1 ms tolerance).
 #[divan::bench(sample_count = 5)]
 fn cct_case_2(bencher: Bencher) {
-    let case = paper_case(2).expect("case 2 loads");
-    let the_design = design(&case, &[ControllerKind::Derived])
-        .expect("case 2 designs")
-        .expect("case 2 has a derived law");
-    let prepared = prepare(&case, LineReading::Single).expect("case 2 initializes");
+    let (case, the_design, prepared) = case_2();
     bencher.bench_local(|| {
         case_cct(
             &case,

@@ -232,7 +232,7 @@ fn simulate_names_the_machines_of_a_network() {
 #[test]
 fn a_lossless_imported_network_conserves_the_transient_energy() {
     use systems::imported::{ImportOptions, Imported};
-    use systems::plant::{MachineControl, MachineData, Plant, Scenario, SimOptions, simulate_from};
+    use systems::plant::{MachineData, Plant};
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/networks/psse/kundur");
     let (raw, dyr) = (root.join("kundur.raw"), root.join("kundur_gencls.dyr"));
     let mut data = grid::read_network(&raw).unwrap();
@@ -274,17 +274,7 @@ fn a_lossless_imported_network_conserves_the_transient_energy() {
     let p_m: Vec<f64> = op.machines.iter().map(|m| m.p_m0).collect();
     assert!(p_m.iter().any(|p| p.abs() > 0.5), "power is transferred: {p_m:?}");
     let kick = [3.0, -2.0, 1.5, -1.0];
-    let mut x0 = op.state.clone();
-    for (i, w) in kick.iter().enumerate() {
-        x0[i * 5 + 1] = *w;
-    }
-    let options = SimOptions {
-        rtol: 1e-12,
-        atol: 1e-12,
-        ..SimOptions::default()
-    };
-    let open: Vec<_> = (0..4).map(|_| MachineControl::open_loop()).collect();
-    let run = simulate_from(&plant, &op, &x0, &open, &Scenario::new(10.0), &options).unwrap();
+    let run = common::energy::kicked_open_loop_run(&plant, &op, &kick, 10.0);
     assert!(run.is_stable(), "{:?}", run.outcome);
     let energy = common::energy::TransientEnergy::new(&plant, &op, net.b.clone());
     let (e0, worst) = energy.max_relative_drift(&run.trace, &kick);

@@ -18,7 +18,7 @@ use systems::plant::{
 };
 
 mod common;
-use common::energy::TransientEnergy;
+use common::energy::{TransientEnergy, kicked_open_loop_run};
 
 type C64 = Complex<f64>;
 
@@ -551,20 +551,10 @@ fn classical_transient_energy_is_conserved() {
         "lossless: Σ P_m = {}",
         p_m.iter().sum::<f64>()
     );
-    let mut x0 = op.state.clone();
-    for (i, w) in [3.0, -2.0, 1.5, -1.0].iter().enumerate() {
-        x0[i * 5 + 1] = *w;
-    }
     let e_q: Vec<f64> = op.machines.iter().map(|m| m.e_q_prime0).collect();
     let d0: Vec<f64> = op.machines.iter().map(|m| m.delta0).collect();
     let energy = TransientEnergy::new(&plant, &op, net.b.clone());
-    let options = SimOptions {
-        rtol: 1e-12,
-        atol: 1e-12,
-        ..SimOptions::default()
-    };
-    let open: Vec<_> = (0..4).map(|_| MachineControl::open_loop()).collect();
-    let run = simulate_from(&plant, &op, &x0, &open, &Scenario::new(10.0), &options).unwrap();
+    let run = kicked_open_loop_run(&plant, &op, &[3.0, -2.0, 1.5, -1.0], 10.0);
     assert!(run.is_stable(), "{:?}", run.outcome);
     let (e0, worst) = energy.max_relative_drift(&run.trace, &[3.0, -2.0, 1.5, -1.0]);
     assert!(e0 > 0.0);

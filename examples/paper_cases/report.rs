@@ -95,7 +95,7 @@ pub fn period(e: Evaluation) -> Option<f64> {
 }
 
 /// `a/b` over the machines.
-pub fn per_machine(m: &RunMetrics, f: fn(&MachineMetrics) -> f64, digits: usize) -> String {
+pub fn per_machine(m: &RunMetrics, f: impl Fn(&MachineMetrics) -> f64, digits: usize) -> String {
     m.machines
         .iter()
         .map(|x| format!("{:.*}", digits, f(x)))
@@ -134,11 +134,6 @@ pub fn table(cases: &[(Case, Vec<RunOutput>)], total: f64) {
                 })
                 .collect();
             let m = &r.metrics;
-            // Time on the loop's input limit: E_f for excitation, the valve stops otherwise.
-            let limit: fn(&MachineMetrics) -> f64 = match case.control_loop {
-                ControlLoop::Excitation => |x| x.time_on_field_limit,
-                ControlLoop::SteamValve => |x| x.time_on_valve_position_limit,
-            };
             println!(
                 "{:<6} {:<7} {:<13} {:<26} {:<15} {:>13} {:>12} {:>8} {:>13} {:>13} {:>10} {:>8.1}",
                 case.name,
@@ -153,7 +148,7 @@ pub fn table(cases: &[(Case, Vec<RunOutput>)], total: f64) {
                     .map_or("-".into(), |s| format!("{s:.2}")),
                 per_machine(m, |x| x.final_delta_offset_deg, 2),
                 per_machine(m, |x| x.final_omega, 3),
-                per_machine(m, limit, 2),
+                per_machine(m, |x| case.control_loop.time_on_input_limit(x), 2),
                 r.wall_time_s * 1e3,
             );
         }

@@ -11,7 +11,7 @@ use pgdsl_suite::scenario::{Outputs, RunOutput, run_scenario};
 use serde::Serialize;
 use systems::analysis::{CertificateSummary, Run};
 use systems::cases::{Case, ControlLoop, ControllerKind, LineReading};
-use systems::plant::{LossOfSynchronism, MachineMetrics};
+use systems::plant::{LossOfSynchronism, MachineMetrics, RunMetrics};
 
 use super::{CliError, label, output_dir, per_machine, selected};
 
@@ -163,14 +163,10 @@ fn table(out: &mut impl Write, case: &Case, done: &[RunOutput]) -> Result<(), Cl
     )?;
     for d in done {
         let m = &d.run.metrics;
-        let lim: Vec<f64> = m
+        let lim = m
             .machines
             .iter()
-            .map(|x| match case.control_loop {
-                ControlLoop::Excitation => x.time_on_field_limit,
-                ControlLoop::SteamValve => x.time_on_valve_position_limit,
-            })
-            .collect();
+            .map(|x| case.control_loop.time_on_input_limit(x));
         writeln!(
             out,
             "{:<8} {:<10} {:<16} {:>14} {:>13} {:>13} {:>9} {:>11} {:>8.1}",
@@ -180,9 +176,7 @@ fn table(out: &mut impl Write, case: &Case, done: &[RunOutput]) -> Result<(), Cl
             per_machine(delta0_deg(d), 2),
             per_machine(m.machines.iter().map(|x| x.max_abs_delta_dev_deg), 1),
             per_machine(m.machines.iter().map(|x| x.max_abs_omega), 2),
-            m.settling_time
-                .filter(|_| m.settled)
-                .map_or("-".into(), |s| format!("{s:.2}")),
+            settling(m),
             per_machine(lim, 2),
             d.run.wall_time_s * 1e3
         )?;
@@ -193,6 +187,13 @@ fn table(out: &mut impl Write, case: &Case, done: &[RunOutput]) -> Result<(), Cl
         case.options.sync_loss_threshold_deg
     )?;
     Ok(())
+}
+
+/// The run's settling time (s), `-` unless it settled.
+fn settling(m: &RunMetrics) -> String {
+    m.settling_time
+        .filter(|_| m.settled)
+        .map_or("-".into(), |s| format!("{s:.2}"))
 }
 
 /// One line per run for a network of many machines: the machine of the largest angle
@@ -219,12 +220,12 @@ fn many_machine_table(out: &mut impl Write, case: &Case, done: &[RunOutput]) -> 
             .iter()
             .enumerate()
             .max_by(|a, b| a.1.max_abs_delta_dev_deg.total_cmp(&b.1.max_abs_delta_dev_deg));
-        let max_of =
-            |f: fn(&systems::plant::MachineMetrics) -> f64| m.machines.iter().map(f).fold(0.0, f64::max);
-        let lim = match case.control_loop {
-            ControlLoop::Excitation => max_of(|x| x.time_on_field_limit),
-            ControlLoop::SteamValve => max_of(|x| x.time_on_valve_position_limit),
-        };
+        let max_omega = m.machines.iter().map(|x| x.max_abs_omega).fold(0.0, f64::max);
+        let lim = m
+            .machines
+            .iter()
+            .map(|x| case.control_loop.time_on_input_limit(x))
+            .fold(0.0, f64::max);
         writeln!(
             out,
             "{:<8} {:<10} {:<18} {:>10} {:>11.1} {:>13.2} {:>9} {:>9.2} {:>8.1}",
@@ -233,10 +234,8 @@ fn many_machine_table(out: &mut impl Write, case: &Case, done: &[RunOutput]) -> 
             verdict(case, &d.run),
             worst.map_or("-", |(k, _)| case.machines[k].name.as_str()),
             worst.map_or(0.0, |(_, x)| x.max_abs_delta_dev_deg),
-            max_of(|x| x.max_abs_omega),
-            m.settling_time
-                .filter(|_| m.settled)
-                .map_or("-".into(), |s| format!("{s:.2}")),
+            max_omega,
+            settling(m),
             lim,
             d.run.wall_time_s * 1e3
         )?;

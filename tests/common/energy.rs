@@ -2,7 +2,26 @@
 //! network code (derivation in `test_plant_multimachine::classical_transient_energy_is_conserved`).
 
 use nalgebra::DMatrix;
-use systems::plant::{OperatingPoint, Plant, Trace};
+use systems::plant::{
+    MachineControl, OperatingPoint, Plant, Scenario, SimOptions, SimResult, StateVar, Trace, simulate_from,
+    state_index,
+};
+
+/// An open-loop run of `horizon` seconds from the steady state `op` with the machines' speeds
+/// set to `kick` (rad/s), at rtol = atol = 1e-12: the energy checks' disturbance.
+pub fn kicked_open_loop_run(plant: &Plant, op: &OperatingPoint, kick: &[f64], horizon: f64) -> SimResult {
+    let mut x0 = op.state.clone();
+    for (i, w) in kick.iter().enumerate() {
+        x0[state_index(i, StateVar::Omega)] = *w;
+    }
+    let options = SimOptions {
+        rtol: 1e-12,
+        atol: 1e-12,
+        ..SimOptions::default()
+    };
+    let open: Vec<_> = kick.iter().map(|_| MachineControl::open_loop()).collect();
+    simulate_from(plant, op, &x0, &open, &Scenario::new(horizon), &options).unwrap()
+}
 
 /// `E = Σ_i (H_i/ω0) ω_i² − Σ_i P_mi (δ_i − δ_i0) − Σ_{i<j} E_i E_j B_ij (cos δ_ij − cos δ_ij0)`
 /// (p.u.·s), constant along every solution when `B` is symmetric, `G = 0`, `D = 0` and

@@ -1,7 +1,7 @@
 //! The control loops a design file can name, and the Table-1 row they read.
 
 use super::*;
-use crate::plant::MachineData;
+use crate::plant::{MachineData, MachineMetrics};
 
 /// The control loop of a design (and of the scenarios that run it): which input the generated
 /// law drives.
@@ -12,6 +12,17 @@ pub enum ControlLoop {
     Excitation,
     /// The steam valve, model (63) (Section 4.2).
     SteamValve,
+}
+
+impl ControlLoop {
+    /// Time a machine spent on this loop's input limit (s): the field-voltage limits for the
+    /// excitation loop, the valve stops for the steam valve.
+    pub fn time_on_input_limit(self, m: &MachineMetrics) -> f64 {
+        match self {
+            ControlLoop::Excitation => m.time_on_field_limit,
+            ControlLoop::SteamValve => m.time_on_valve_position_limit,
+        }
+    }
 }
 
 /// One machine's row of Table 1: every column optional, the loop reads the ones it needs.
