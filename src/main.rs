@@ -1,7 +1,9 @@
 //! `pgdsl`: the command-line tool of the suite.
 //!
 //! - `pgdsl design <file.toml> [--json]` designs the controllers a design file declares and
-//!   reports P_i, φ_i', μ and the gains (see `pgdsl_suite::report`);
+//!   reports P_i, φ_i', μ and the gains (see `pgdsl_suite::report`); `pgdsl design --network
+//!   <file> --dynamics <dyr> [--write FILE]` designs every machine of a network, its
+//!   interconnection bounds computed from the network (`docs/networks.md`);
 //! - `pgdsl simulate <scenario.toml> [--out DIR] [--json] [--certificate]` runs a scenario
 //!   file's controllers on each reading of its faulted line: a CSV per run and a figure in the
 //!   layout of the paper's Figs 2–6 per reading, and (`--certificate`) the design's
@@ -32,7 +34,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Design the controllers of a design file and report P_i, φ_i', μ and the gains.
+    /// Design the controllers of a design file, or of every machine of a network (`--network`),
+    /// and report P_i, φ_i', μ and the gains.
     Design(cli::design::DesignArgs),
     /// Simulate a scenario file: CSV traces and a figure (Figs 2–6 layout) per reading.
     Simulate(cli::simulate::SimulateArgs),

@@ -50,8 +50,15 @@ fn run(limits: bool, saturation: bool) -> certificate::Certificate {
         "the derived law holds case 2: {:?}",
         result.outcome
     );
-    certificate::excitation(&plant, &op, &designed, &result.trace, &scenario.disturbance)
-        .expect("certificate")
+    certificate::excitation(
+        &plant,
+        &op,
+        &designed,
+        &[0, 1],
+        &result.trace,
+        &scenario.disturbance,
+    )
+    .expect("certificate")
 }
 
 #[test]

@@ -255,8 +255,22 @@ fn mismatched_designs_are_typed_errors() {
         m.bounds.values_mut().for_each(|b| b.truncate(1));
     }
     let one = file.design().unwrap();
-    let err = derived_controls(
+    // A design of gen1 alone drives gen1 (by name); gen2 runs open loop.
+    let controls = derived_controls(
         &one,
+        &study.plant,
+        &op,
+        Evaluation::Continuous,
+        ParameterCheck::Exact,
+    )
+    .unwrap();
+    assert_eq!(controls.len(), 2);
+    assert_eq!(controls[0].evaluations().0, Some(Evaluation::Continuous));
+    assert_eq!(controls[1].evaluations(), (None, None));
+    // A design machine that is not in the plant, with fewer subsystems than machines.
+    file.machines[0].name = "gen7".into();
+    let err = derived_controls(
+        &file.design().unwrap(),
         &study.plant,
         &op,
         Evaluation::Continuous,
@@ -268,7 +282,8 @@ fn mismatched_designs_are_typed_errors() {
         err,
         ControllerError::DesignCount {
             designs: 1,
-            machines: 2
+            machines: 2,
+            unknown: "gen7".into(),
         }
     );
 

@@ -2,7 +2,7 @@
 //! module names a module above it —
 //!
 //! ```text
-//! plant ← {models, imported} ← design_file ← {controllers, certificate} ← cases ← analysis
+//! plant ← {models, imported} ← design_file ← {controllers, certificate} ← {cases, network_design} ← analysis
 //! ```
 //!
 //! — nor, inside `systems::cases`, do the plain types (`case`, `settings`, `error`) name the
@@ -18,7 +18,7 @@ const SYSTEMS_LAYERS: [&[&str]; 6] = [
     &["models", "imported"],
     &["design_file"],
     &["controllers", "certificate"],
-    &["cases"],
+    &["cases", "network_design"],
     &["analysis"],
 ];
 

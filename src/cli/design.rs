@@ -1,31 +1,292 @@
-//! `pgdsl design <file.toml> [--json]`.
+//! `pgdsl design <file.toml> [--json]` and
+//! `pgdsl design --network <file> --dynamics <dyr> [--write FILE] [--json]`.
 
 use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
 use pgdsl_suite::report::DesignReport;
-use systems::design_file::DesignFile;
+use serde::Serialize;
+use systems::design_file::{ControlLoop, DesignFile};
+use systems::imported::{ImportOptions, Imported};
+use systems::network_design::bounds::{BoundAssumptions, EqMax, Exchange, SubsystemBounds, Topologies};
+use systems::network_design::{
+    DesignedMachine, Excluded, NetworkDesign, NetworkDesignError, NetworkDesignOptions, design_network,
+};
 
-use super::CliError;
+use super::{CliError, write_file};
 
 #[derive(Debug, Args)]
 pub struct DesignArgs {
-    /// The design file (TOML), e.g. data/design/paper_excitation.toml.
-    file: PathBuf,
+    /// The design file (TOML), e.g. data/design/paper_excitation.toml; or `--network`.
+    #[arg(required_unless_present = "network", conflicts_with = "network")]
+    file: Option<PathBuf>,
+    /// Design every machine of a network file (MATPOWER `.m` or PSS/E `.raw`) instead.
+    #[arg(long, requires = "dynamics")]
+    network: Option<PathBuf>,
+    /// The machines' dynamic data (PSS/E `.dyr`) of `--network`.
+    #[arg(long)]
+    dynamics: Option<PathBuf>,
+    /// `excitation` or `steam_valve`.
+    #[arg(long = "loop", default_value = "excitation", value_parser = parse_loop)]
+    control_loop: ControlLoop,
+    /// Generators `BUS:ID` that are infinite buses (the reference), e.g. `39:1`.
+    #[arg(long, value_delimiter = ',', value_parser = parse_generator)]
+    infinite: Vec<(usize, String)>,
+    /// Nominal frequency (Hz).
+    #[arg(long, default_value_t = 60.0)]
+    frequency: f64,
+    /// Machines to design, by name (`30_1,31_1`); default every machine that can carry the loop.
+    #[arg(long, value_delimiter = ',')]
+    machines: Vec<String>,
+    /// (18): the largest E'_q, `1.2x` (times its operating value) or `1.3` (p.u., every machine).
+    #[arg(long, default_value = "1.2x", value_parser = parse_e_q_max)]
+    e_q_max: EqMax,
+    /// (18): the topologies the couplings are taken over: `intact`, `n-1`, `n-1+faults`.
+    #[arg(long, default_value = "n-1+faults", value_parser = parse_topologies)]
+    topologies: Topologies,
+    /// (19): the field rises at most to this multiple of E_q.
+    #[arg(long, default_value_t = 5.0)]
+    field_ceiling: f64,
+    /// (19): relative uncertainty of T'd0, |T'd0|min = (1 − u) T'd0.
+    #[arg(long, default_value_t = 0.1)]
+    t_d0_uncertainty: f64,
+    /// Take the shared design constants (Q, ε, ρ, τ, l, c) from this design file's first
+    /// machine instead of the paper's.
+    #[arg(long)]
+    constants: Option<PathBuf>,
+    /// Write the design as a design file that `pgdsl simulate` runs.
+    #[arg(long)]
+    write: Option<PathBuf>,
     /// Print one JSON object instead of the report.
     #[arg(long)]
     json: bool,
 }
 
+fn parse_loop(s: &str) -> Result<ControlLoop, String> {
+    match s {
+        "excitation" => Ok(ControlLoop::Excitation),
+        "steam_valve" => Ok(ControlLoop::SteamValve),
+        _ => Err(format!("`{s}`: expected `excitation` or `steam_valve`")),
+    }
+}
+
+fn parse_generator(s: &str) -> Result<(usize, String), String> {
+    let (bus, id) = s.split_once(':').unwrap_or((s, "1"));
+    let bus = bus
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}`: expected BUS:ID, e.g. 39:1"))?;
+    Ok((bus, id.trim().to_string()))
+}
+
+fn parse_e_q_max(s: &str) -> Result<EqMax, String> {
+    let bad = || format!("`{s}`: expected a factor like `1.2x` or a value in p.u. like `1.3`");
+    let value = |t: &str| t.trim().parse::<f64>().map_err(|_| bad());
+    match s.strip_suffix('x') {
+        Some(f) => Ok(EqMax::OperatingPointTimes(value(f)?)),
+        None => Ok(EqMax::Absolute(value(s)?)),
+    }
+}
+
+fn parse_topologies(s: &str) -> Result<Topologies, String> {
+    Topologies::from_name(s).ok_or_else(|| {
+        let names: Vec<&str> = Topologies::ALL.iter().map(|t| t.name()).collect();
+        format!("`{s}`: expected one of {}", names.join(", "))
+    })
+}
+
 pub fn run(args: &DesignArgs, out: &mut impl Write) -> Result<(), CliError> {
-    let file = DesignFile::load(&args.file)?;
-    let report = DesignReport::new(&file)?;
+    let (Some(network), Some(dynamics)) = (&args.network, &args.dynamics) else {
+        let file = args
+            .file
+            .as_ref()
+            .ok_or_else(|| CliError::Usage("give a design file or --network and --dynamics".into()))?;
+        let file = DesignFile::load(file)?;
+        let report = DesignReport::new(&file)?;
+        if args.json {
+            serde_json::to_writer_pretty(&mut *out, &report)?;
+            writeln!(out)?;
+        } else {
+            write!(out, "{report}")?;
+        }
+        return Ok(());
+    };
+    let import = ImportOptions {
+        frequency_hz: args.frequency,
+        infinite: args.infinite.clone(),
+        ..ImportOptions::default()
+    };
+    let imported = Imported::load(network, dynamics, &import).map_err(NetworkDesignError::from)?;
+    let constants = match &args.constants {
+        None => None,
+        Some(path) => {
+            let file = DesignFile::load(path)?;
+            let first = file.machines.first().ok_or_else(|| {
+                CliError::Usage(format!(
+                    "{}: has no machine to take the constants from",
+                    path.display()
+                ))
+            })?;
+            Some(first.design.clone())
+        }
+    };
+    let options = NetworkDesignOptions {
+        control_loop: args.control_loop,
+        assumptions: BoundAssumptions {
+            exchange: Exchange::Network {
+                e_q_max: args.e_q_max,
+                topologies: args.topologies,
+            },
+            field_ceiling: args.field_ceiling,
+            t_d0_uncertainty: args.t_d0_uncertainty,
+        },
+        constants,
+        machines: (!args.machines.is_empty()).then(|| args.machines.clone()),
+    };
+    let design = design_network(&imported, &options)?;
+    let report = DesignReport::new(&design.file)?;
+    if let Some(path) = &args.write {
+        let command = command_line(args);
+        let text = design.file.to_toml(&design.header(&command));
+        write_file(path, |w| w.write_all(text.as_bytes()))?;
+    }
     if args.json {
-        serde_json::to_writer_pretty(&mut *out, &report)?;
+        let json = NetworkJson {
+            network: network.clone(),
+            dynamics: dynamics.clone(),
+            assumptions: &design.assumptions,
+            topologies_reduced: design.coupling.as_ref().map(|c| c.topologies),
+            topologies_skipped: design.coupling.as_ref().map_or(&[][..], |c| &c.skipped),
+            machines: &design.machines,
+            excluded: &design.excluded,
+            design: &report,
+            written: args.write.clone(),
+        };
+        serde_json::to_writer_pretty(&mut *out, &json)?;
         writeln!(out)?;
     } else {
-        write!(out, "{report}")?;
+        write_table(out, &design, &report, args)?;
+    }
+    Ok(())
+}
+
+/// The command that reproduces the design, for the written file's header.
+fn command_line(args: &DesignArgs) -> String {
+    let mut c = format!(
+        "pgdsl design --network {} --dynamics {}",
+        args.network
+            .as_ref()
+            .map_or(String::new(), |p| p.display().to_string()),
+        args.dynamics
+            .as_ref()
+            .map_or(String::new(), |p| p.display().to_string())
+    );
+    if args.control_loop == ControlLoop::SteamValve {
+        c.push_str(" --loop steam_valve");
+    }
+    if !args.infinite.is_empty() {
+        let g: Vec<String> = args.infinite.iter().map(|(b, i)| format!("{b}:{i}")).collect();
+        c.push_str(&format!(" --infinite {}", g.join(",")));
+    }
+    if args.frequency != 60.0 {
+        c.push_str(&format!(" --frequency {}", args.frequency));
+    }
+    if !args.machines.is_empty() {
+        c.push_str(&format!(" --machines {}", args.machines.join(",")));
+    }
+    match args.e_q_max {
+        EqMax::OperatingPointTimes(f) if f == 1.2 => {}
+        EqMax::OperatingPointTimes(f) => c.push_str(&format!(" --e-q-max {f}x")),
+        EqMax::Absolute(v) => c.push_str(&format!(" --e-q-max {v}")),
+    }
+    if args.topologies != Topologies::LineOutagesAndBusFaults {
+        c.push_str(&format!(" --topologies {}", args.topologies.name()));
+    }
+    if args.field_ceiling != 5.0 {
+        c.push_str(&format!(" --field-ceiling {}", args.field_ceiling));
+    }
+    if args.t_d0_uncertainty != 0.1 {
+        c.push_str(&format!(" --t-d0-uncertainty {}", args.t_d0_uncertainty));
+    }
+    if let Some(p) = &args.constants {
+        c.push_str(&format!(" --constants {}", p.display()));
+    }
+    c.push_str(" --write FILE");
+    c
+}
+
+#[derive(Serialize)]
+struct NetworkJson<'a> {
+    network: PathBuf,
+    dynamics: PathBuf,
+    assumptions: &'a BoundAssumptions,
+    topologies_reduced: Option<usize>,
+    topologies_skipped: &'a [String],
+    machines: &'a [DesignedMachine],
+    excluded: &'a [Excluded],
+    design: &'a DesignReport,
+    written: Option<PathBuf>,
+}
+
+fn write_table(
+    out: &mut impl Write,
+    design: &NetworkDesign,
+    report: &DesignReport,
+    args: &DesignArgs,
+) -> Result<(), CliError> {
+    for line in design.header("pgdsl design --network") {
+        writeln!(out, "{line}")?;
+    }
+    writeln!(out)?;
+    let sum = |v: &[f64]| v.iter().sum::<f64>();
+    let excitation = args.control_loop == ControlLoop::Excitation;
+    let bound_head = if excitation {
+        "Σγ_i1j   Σγ_i2j"
+    } else {
+        "Σg_ij"
+    };
+    writeln!(
+        out,
+        "{:<10} {:>9} {:>9} {bound_head:>17} {:>12}  gains / du/dx at 0",
+        "machine", "|P_e|max", "|Q_e|max", "φ'(0)"
+    )?;
+    for (m, s) in design.machines.iter().zip(&report.subsystems) {
+        let SubsystemBounds {
+            p_max,
+            q_max,
+            gamma1,
+            gamma2,
+            g_sin,
+        } = &m.bounds;
+        let bounds = if excitation {
+            format!("{:>8.3} {:>8.3}", sum(gamma1), sum(gamma2))
+        } else {
+            format!("{:>17.3}", sum(g_sin))
+        };
+        let gains = match (&s.gains, &s.jacobian) {
+            (Some(g), _) => {
+                g.0.iter()
+                    .map(|(_, v)| format!("{v:.4e}"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            }
+            (None, Some(j)) => format!("{j:?}"),
+            (None, None) => String::new(),
+        };
+        writeln!(
+            out,
+            "{:<10} {p_max:>9.4} {q_max:>9.4} {bounds:>17} {:>12.4e}  {gains}",
+            m.name, s.phi_prime
+        )?;
+    }
+    writeln!(
+        out,
+        "\nμ (L2, eq. (59)) = {:.6e}; μ (paper's (60)) = {:.6e}; Σρ = {}",
+        report.mu.l2, report.mu.paper, report.sum_rho
+    )?;
+    if let Some(path) = &args.write {
+        writeln!(out, "design file written: {}", path.display())?;
     }
     Ok(())
 }

@@ -33,6 +33,8 @@ pub enum CliError {
     Scenario(#[from] ScenarioError),
     #[error(transparent)]
     Grid(#[from] grid::GridError),
+    #[error(transparent)]
+    NetworkDesign(#[from] systems::network_design::NetworkDesignError),
     #[error("cannot encode the report as JSON: {0}")]
     Json(#[from] serde_json::Error),
     /// Writing to standard output.

@@ -96,8 +96,12 @@ impl Certificate {
 
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum CertificateError {
-    #[error("the design has {design} subsystems but the plant {plant} machines")]
-    MachineCount { design: usize, plant: usize },
+    #[error("the design has {design} subsystems placed on {placed} of the plant's {plant} machines")]
+    MachineCount {
+        design: usize,
+        placed: usize,
+        plant: usize,
+    },
     #[error("the trace is empty")]
     EmptyTrace,
     #[error("machine {machine}: I_q = {i_q} at t = {t} s; the excitation input (62) is undefined there")]
@@ -122,20 +126,23 @@ struct Point {
 }
 
 /// The excitation loop's certificate along `trace` (closed loop with the
-/// derived controllers `designed`).
+/// derived controllers `designed`); subsystem k is plant machine `placement[k]`
+/// ([`crate::controllers::placement`]).
 pub fn excitation(
     plant: &Plant,
     op: &OperatingPoint,
     designed: &Designed<Excitation>,
+    placement: &[usize],
     trace: &Trace,
     disturbance: &Disturbance,
 ) -> Result<Certificate, CertificateError> {
-    let n = check_counts(plant, designed.controllers.len(), trace)?;
+    let n = check_counts(plant, designed.controllers.len(), placement, trace)?;
     let mut points = Vec::with_capacity(trace.len());
     for (k, &t) in trace.t.iter().enumerate() {
         let d = disturbance.values(n, t);
-        let mut row = Vec::with_capacity(n);
-        for (i, m) in trace.machines.iter().enumerate() {
+        let mut row = Vec::with_capacity(placement.len());
+        for &i in placement {
+            let m = &trace.machines[i];
             let data = &plant.machines()[i];
             let o = &op.machines[i];
             let (i_q, i_d, q_e, omega) = (m.i_q[k], m.i_d[k], m.q_e[k], m.omega[k]);
@@ -169,26 +176,27 @@ pub fn excitation(
     ))
 }
 
-/// The steam-valve loop's certificate along `trace`.
+/// The steam-valve loop's certificate along `trace`; subsystem k is plant machine
+/// `placement[k]`.
 pub fn steam_valve(
     plant: &Plant,
     op: &OperatingPoint,
     designed: &Designed<SteamValve>,
+    placement: &[usize],
     trace: &Trace,
     disturbance: &Disturbance,
 ) -> Result<Certificate, CertificateError> {
-    let n = check_counts(plant, designed.controllers.len(), trace)?;
+    let n = check_counts(plant, designed.controllers.len(), placement, trace)?;
     let points = trace
         .t
         .iter()
         .enumerate()
         .map(|(k, &t)| {
             let d = disturbance.values(n, t);
-            trace
-                .machines
+            placement
                 .iter()
-                .enumerate()
-                .map(|(i, m)| {
+                .map(|&i| {
+                    let m = &trace.machines[i];
                     let o = &op.machines[i];
                     Point {
                         x: vec![
@@ -215,17 +223,25 @@ pub fn steam_valve(
     ))
 }
 
-fn check_counts(plant: &Plant, design: usize, trace: &Trace) -> Result<usize, CertificateError> {
-    if design != plant.n_machines() {
+/// The plant's machine count, once the placement fits the design, the plant and the trace.
+fn check_counts(
+    plant: &Plant,
+    design: usize,
+    placement: &[usize],
+    trace: &Trace,
+) -> Result<usize, CertificateError> {
+    let n = plant.n_machines();
+    if design != placement.len() || placement.iter().any(|&i| i >= n) || trace.machines.len() != n {
         return Err(CertificateError::MachineCount {
             design,
-            plant: plant.n_machines(),
+            placed: placement.len(),
+            plant: n,
         });
     }
     if trace.is_empty() {
         return Err(CertificateError::EmptyTrace);
     }
-    Ok(design)
+    Ok(n)
 }
 
 /// Intervals of consecutive instants where `flags` is true.

@@ -44,8 +44,15 @@ use crate::plant::{
 /// Why a design cannot be put on a plant.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ControllerError {
-    #[error("the design has {designs} subsystem(s), the plant {machines} machine(s)")]
-    DesignCount { designs: usize, machines: usize },
+    #[error(
+        "the design has {designs} subsystem(s), the plant {machines} machine(s), and the design's machines `{unknown}` are not among the plant's by name"
+    )]
+    DesignCount {
+        designs: usize,
+        machines: usize,
+        /// The design's machine names the plant does not have.
+        unknown: String,
+    },
     #[error("the operating point has {got} machine(s), the plant {machines}")]
     OperatingPointCount { got: usize, machines: usize },
     #[error(
@@ -116,29 +123,70 @@ pub fn derived_controls(
     evaluation: Evaluation,
     check: ParameterCheck,
 ) -> Result<Vec<MachineControl>, ControllerError> {
-    check_counts(design.file.machines.len(), plant, op, evaluation)?;
+    let placement = placement(&design.file, plant)?;
+    check_counts(plant, op, evaluation)?;
     if check == ParameterCheck::Exact {
-        check_parameters(&design.file, plant)?;
+        check_parameters(&design.file, plant, &placement)?;
     }
-    let machines = plant.machines().iter().zip(&op.machines);
-    Ok(match &design.law {
-        DerivedLaw::Excitation(d) => machines
-            .zip(&d.controllers)
-            .map(|((machine, m0), controller)| {
+    // Subsystem k drives plant machine placement[k]; every other machine runs open loop.
+    let mut controls: Vec<MachineControl> = open_loop_controls(plant);
+    match &design.law {
+        DerivedLaw::Excitation(d) => {
+            for (&i, controller) in placement.iter().zip(&d.controllers) {
+                let law = controller.clone();
+                let adapter = ExcitationAdapter::new(
+                    Box::new(move |x: &[f64; 3]| law.control(x)),
+                    &plant.machines()[i],
+                    &op.machines[i],
+                );
+                controls[i] = MachineControl::excitation(Box::new(adapter), evaluation);
+            }
+        }
+        DerivedLaw::SteamValve(d) => {
+            for (&i, controller) in placement.iter().zip(&d.controllers) {
                 let law = controller.clone();
                 let adapter =
-                    ExcitationAdapter::new(Box::new(move |x: &[f64; 3]| law.control(x)), machine, m0);
-                MachineControl::excitation(Box::new(adapter), evaluation)
-            })
-            .collect(),
-        DerivedLaw::SteamValve(d) => machines
-            .zip(&d.controllers)
-            .map(|((_, m0), controller)| {
-                let law = controller.clone();
-                let adapter = ValveAdapter::new(Box::new(move |x: &[f64; 4]| law.control(x)), m0);
-                MachineControl::steam_valve(Box::new(adapter), evaluation)
-            })
-            .collect(),
+                    ValveAdapter::new(Box::new(move |x: &[f64; 4]| law.control(x)), &op.machines[i]);
+                controls[i] = MachineControl::steam_valve(Box::new(adapter), evaluation);
+            }
+        }
+    }
+    Ok(controls)
+}
+
+/// The plant machine each subsystem of `file` drives, in subsystem order.
+///
+/// By name when every design machine names a distinct plant machine: a design may cover only
+/// some machines of a network (the others run open loop, e.g. classical machines without a
+/// field model). Otherwise by position, which needs as many subsystems as machines (a design
+/// whose rows are named differently from the plant's, such as a robustness study's).
+pub fn placement(file: &DesignFile, plant: &Plant) -> Result<Vec<usize>, ControllerError> {
+    let names: Vec<&str> = plant.machines().iter().map(|m| m.name.as_str()).collect();
+    let by_name: Option<Vec<usize>> = file
+        .machines
+        .iter()
+        .map(|m| names.iter().position(|n| *n == m.name))
+        .collect();
+    if let Some(found) = by_name {
+        let distinct = found.iter().enumerate().all(|(k, i)| !found[..k].contains(i));
+        if distinct {
+            return Ok(found);
+        }
+    }
+    let (designs, machines) = (file.machines.len(), plant.n_machines());
+    if designs == machines {
+        return Ok((0..machines).collect());
+    }
+    let unknown: Vec<&str> = file
+        .machines
+        .iter()
+        .map(|m| m.name.as_str())
+        .filter(|n| !names.contains(n))
+        .collect();
+    Err(ControllerError::DesignCount {
+        designs,
+        machines,
+        unknown: unknown.join(", "),
     })
 }
 
@@ -152,7 +200,14 @@ pub fn printed_excitation_controls(
     evaluation: Evaluation,
 ) -> Result<Vec<MachineControl>, ControllerError> {
     let gains = file.printed_gains().ok_or(ControllerError::NoPrintedGains)?;
-    check_counts(gains.len(), plant, op, evaluation)?;
+    if gains.len() != plant.n_machines() {
+        return Err(ControllerError::DesignCount {
+            designs: gains.len(),
+            machines: plant.n_machines(),
+            unknown: String::new(),
+        });
+    }
+    check_counts(plant, op, evaluation)?;
     plant
         .machines()
         .iter()
@@ -203,16 +258,9 @@ pub const STEAM_VALVE_EVALUATION: Evaluation = Evaluation::Sampled { period: 1e-
 /// than the solver's steps).
 pub const EXCITATION_EVALUATION: Evaluation = Evaluation::Continuous;
 
-fn check_counts(
-    designs: usize,
-    plant: &Plant,
-    op: &OperatingPoint,
-    evaluation: Evaluation,
-) -> Result<(), ControllerError> {
+/// The operating point and the evaluation fit the plant.
+fn check_counts(plant: &Plant, op: &OperatingPoint, evaluation: Evaluation) -> Result<(), ControllerError> {
     let machines = plant.n_machines();
-    if designs != machines {
-        return Err(ControllerError::DesignCount { designs, machines });
-    }
     if op.machines.len() != machines {
         return Err(ControllerError::OperatingPointCount {
             got: op.machines.len(),
@@ -230,12 +278,13 @@ fn check_counts(
 /// The model parameters the generated law embeds — the loop's Table-1 columns and ω0 — of the
 /// design file against the plant's machines (one mapping: [`Table1`] and
 /// [`LoopModel::COLUMNS`]).
-fn check_parameters(file: &DesignFile, plant: &Plant) -> Result<(), ControllerError> {
+fn check_parameters(file: &DesignFile, plant: &Plant, placement: &[usize]) -> Result<(), ControllerError> {
     let columns = match file.control_loop {
         ControlLoop::Excitation => Excitation::COLUMNS,
         ControlLoop::SteamValve => SteamValve::COLUMNS,
     };
-    for (i, (row, machine)) in file.machines.iter().zip(plant.machines()).enumerate() {
+    for (row, &i) in file.machines.iter().zip(placement) {
+        let machine = &plant.machines()[i];
         let plant_row = Table1::from(machine);
         let pairs = row.table1.columns().into_iter().zip(plant_row.columns());
         let used = pairs.filter(|((name, _), _)| columns.contains(name));

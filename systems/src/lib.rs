@@ -7,5 +7,6 @@ pub mod controllers;
 pub mod design_file;
 pub mod imported;
 pub mod models;
+pub mod network_design;
 pub mod number;
 pub mod plant;

@@ -9,6 +9,7 @@ use super::AnalysisError;
 use super::run::{Prepared, Run, context, run_setup};
 use crate::cases::Case;
 use crate::certificate::{self, Certificate, Interval, L2Estimate};
+use crate::controllers::placement;
 use crate::design_file::{DerivedLaw, DesignedLoop};
 
 /// One machine's certificate.
@@ -58,15 +59,16 @@ fn total(intervals: &[Interval]) -> f64 {
 }
 
 impl CertificateSummary {
-    fn new(case: &Case, c: Certificate, mu_paper: f64) -> Self {
+    /// `placement[k]`: the plant machine of subsystem k.
+    fn new(case: &Case, c: Certificate, placement: &[usize], mu_paper: f64) -> Self {
         Self {
             holds_where_assumed: c.holds_where_assumed(),
             machines: c
                 .machines
                 .into_iter()
-                .zip(&case.machines)
-                .map(|(m, data)| MachineCertificateSummary {
-                    name: data.name.clone(),
+                .zip(placement)
+                .map(|(m, &i)| MachineCertificateSummary {
+                    name: case.machines[i].name.clone(),
                     samples: m.samples,
                     worst_slack: m.worst_slack.is_finite().then_some(m.worst_slack),
                     violations: m.violations,
@@ -107,11 +109,16 @@ pub fn certify(
         context: context(run.reading, run.controller),
         source,
     };
+    let placement = placement(&design.file, &plant).map_err(|source| AnalysisError::Controller {
+        file: case.source.clone(),
+        design: design.file.source.display().to_string(),
+        source,
+    })?;
     let cert = match &design.law {
-        DerivedLaw::Excitation(d) => certificate::excitation(&plant, op, d, trace, disturbance),
-        DerivedLaw::SteamValve(d) => certificate::steam_valve(&plant, op, d, trace, disturbance),
+        DerivedLaw::Excitation(d) => certificate::excitation(&plant, op, d, &placement, trace, disturbance),
+        DerivedLaw::SteamValve(d) => certificate::steam_valve(&plant, op, d, &placement, trace, disturbance),
     };
     let mu_paper = design.solution().mu.paper;
     let cert = cert.map_err(fail)?;
-    Ok(Some(CertificateSummary::new(case, cert, mu_paper)))
+    Ok(Some(CertificateSummary::new(case, cert, &placement, mu_paper)))
 }

@@ -59,6 +59,7 @@ mod loops;
 mod schema;
 #[cfg(test)]
 mod tests;
+mod write;
 
 use check::*;
 pub use error::DesignFileError;

@@ -334,3 +334,20 @@ fn no_damaged_file_panics() {
         }
     }
 }
+
+/// `to_toml` is the inverse of `parse`: every shipped file, and one with a per-machine
+/// override, comes back equal.
+#[test]
+fn written_files_parse_back_equal() {
+    let mut files: Vec<DesignFile> = REFERENCES.iter().map(|r| r.load().unwrap()).collect();
+    let mut edited = files[0].clone();
+    edited.machines[1].design.epsilon = 15.5;
+    edited.title = Some("a \"quoted\" title\\".into());
+    files.push(edited);
+    for file in files {
+        let text = file.to_toml(&["written by a test".into()]);
+        assert!(text.starts_with("# written by a test\n"), "{text}");
+        let back = DesignFile::parse(&text, &file.source).unwrap();
+        assert_eq!(back, file, "{text}");
+    }
+}

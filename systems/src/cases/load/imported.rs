@@ -34,6 +34,26 @@ impl Loader<'_> {
         let imported =
             Imported::load(&file, &dynamics, &options).map_err(|e| self.invalid("network", e.to_string()))?;
         let plant = &imported.plant;
+        let mut machines = plant.machines().to_vec();
+        let l = &f.limits;
+        for (key, given) in [
+            ("limits.x_e", l.x_e.is_some()),
+            ("limits.x_e_rate", l.x_e_rate.is_some()),
+            ("limits.p_c", l.p_c.is_some()),
+        ] {
+            if given {
+                return Err(self.invalid(
+                    key,
+                    "comes from the governor records (TGOV1 VMAX/VMIN, IEEEG1 PMAX/PMIN) of the [network] dynamics file: remove it",
+                ));
+            }
+        }
+        // `[limits] e_f`: the field ceiling of every machine (the `.dyr` exciters are not
+        // modelled, so an imported machine's field has no limit otherwise).
+        if l.e_f.is_some() {
+            let (field, _) = self.limits("limits", l, None)?;
+            machines.iter_mut().for_each(|m| m.field_limits = field);
+        }
         let setpoints = imported
             .terminals
             .iter()
@@ -45,7 +65,7 @@ impl Loader<'_> {
         Ok(Parts {
             omega0: plant.omega0(),
             network: plant.network().clone(),
-            machines: plant.machines().to_vec(),
+            machines,
             setpoints,
             printed: vec![None; plant.n_machines()],
             power_flow: Some(imported.terminals.clone()),

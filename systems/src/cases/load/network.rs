@@ -69,7 +69,7 @@ impl Loader<'_> {
         nb.build().map_err(|e| self.invalid("buses", e.to_string()))
     }
 
-    fn limits(
+    pub(super) fn limits(
         &self,
         key: &str,
         base: &LimitsFile,

@@ -1,0 +1,348 @@
+//! The decentralized design of a whole network (`pgdsl design --network`): every machine that
+//! can carry the loop becomes a subsystem, its interconnection bounds (21)/(25) come from the
+//! network ([`bounds`]), and the result is one design file that `pgdsl simulate` runs
+//! (`docs/networks.md`, "Designing a network's controllers").
+//!
+//! - **Which machines.** The excitation loop needs a field: every one-axis machine
+//!   (GENROU/GENSAL) is designed, a classical one (GENCLS, `E'_q` held) is not. The steam-valve
+//!   loop needs a turbine model: every machine with a governor record (TGOV1/IEEEG1). A
+//!   machine left out runs open loop, and the design names it with the reason.
+//! - **Design constants** (`Q, ε, ρ, τ, l, c`) are shared by every subsystem; by default the
+//!   paper's of the loop (Section 5.1 or 5.2, `data/design/`).
+
+pub mod bounds;
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use grid::machines::MachineModel;
+use pgdsl::Design;
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::design_file::{
+    ControlLoop, DesignFile, DesignFileError, DesignedLoop, Machine, Table1, loop_name,
+};
+use crate::imported::{ImportError, Imported};
+use bounds::{BoundAssumptions, BoundError, Coupling, Exchange, SubsystemBounds};
+
+/// What to design.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NetworkDesignOptions {
+    pub control_loop: ControlLoop,
+    pub assumptions: BoundAssumptions,
+    /// Shared design constants; `None`: the paper's of the loop.
+    pub constants: Option<Design>,
+    /// Machines to design, by name (`"30_1"`); `None`: every machine that can carry the loop.
+    pub machines: Option<Vec<String>>,
+}
+
+impl NetworkDesignOptions {
+    pub fn new(control_loop: ControlLoop) -> Self {
+        Self {
+            control_loop,
+            assumptions: BoundAssumptions::default(),
+            constants: None,
+            machines: None,
+        }
+    }
+}
+
+/// A machine of the network that is not designed, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Excluded {
+    pub machine: String,
+    pub reason: &'static str,
+}
+
+/// One designed machine: its bounds and where they come from.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignedMachine {
+    pub name: String,
+    /// Index of the machine in the plant.
+    pub plant_index: usize,
+    /// `E'_q0` at the operating point (the computed exchange bounds scale it).
+    pub e_q_prime0: f64,
+    pub bounds: SubsystemBounds,
+}
+
+/// The decentralized design of a network.
+#[derive(Debug, Clone)]
+pub struct NetworkDesign {
+    pub assumptions: BoundAssumptions,
+    pub machines: Vec<DesignedMachine>,
+    pub excluded: Vec<Excluded>,
+    /// The reduced network's couplings between the designed machines (computed exchange).
+    pub coupling: Option<Coupling>,
+    /// The design file the design is (what `to_toml` writes and `simulate` reads).
+    pub file: DesignFile,
+    pub designed: DesignedLoop,
+}
+
+/// Why a network cannot be designed.
+#[derive(Debug, Error)]
+pub enum NetworkDesignError {
+    #[error(transparent)]
+    Import(#[from] ImportError),
+    #[error("{}: {source}", network.display())]
+    Bounds { network: PathBuf, source: BoundError },
+    #[error(transparent)]
+    Design(#[from] DesignFileError),
+    #[error("{}: machine `{name}` is not in the network (its machines: {known})", network.display())]
+    UnknownMachine {
+        network: PathBuf,
+        name: String,
+        known: String,
+    },
+    #[error("{}: machine `{name}` cannot carry the {control_loop} loop: {reason}", network.display())]
+    NotControllable {
+        network: PathBuf,
+        name: String,
+        control_loop: &'static str,
+        reason: &'static str,
+    },
+    #[error("{}: no machine can carry the {control_loop} loop ({excluded})", network.display())]
+    NothingToDesign {
+        network: PathBuf,
+        control_loop: &'static str,
+        excluded: String,
+    },
+}
+
+/// Why machine `model`/`has_turbine` cannot carry `control_loop`, if it cannot.
+fn unfit(control_loop: ControlLoop, model: &MachineModel, has_turbine: bool) -> Option<&'static str> {
+    match control_loop {
+        ControlLoop::Excitation => matches!(model, MachineModel::Classical)
+            .then_some("a classical machine (GENCLS) has no field dynamics: E'_q is held"),
+        ControlLoop::SteamValve => {
+            (!has_turbine).then_some("no governor record (TGOV1 or IEEEG1): no turbine model")
+        }
+    }
+}
+
+/// The whole decentralized design of `imported`'s machines for `options.control_loop`.
+pub fn design_network(
+    imported: &Imported,
+    options: &NetworkDesignOptions,
+) -> Result<NetworkDesign, NetworkDesignError> {
+    let network = imported.network_file.clone();
+    let control_loop = options.control_loop;
+    let plant = &imported.plant;
+    let op = imported.initialize()?;
+    // The plant's machines in order, with the reduced machine data they came from.
+    let dynamic = imported
+        .machines
+        .machines
+        .iter()
+        .filter(|m| m.model != MachineModel::InfiniteBus);
+    let candidates: Vec<(usize, &str, Option<&'static str>)> = plant
+        .machines()
+        .iter()
+        .zip(dynamic)
+        .enumerate()
+        .map(|(k, (data, m))| {
+            (
+                k,
+                data.name.as_str(),
+                unfit(control_loop, &m.model, m.turbine.is_some()),
+            )
+        })
+        .collect();
+    let chosen: Vec<usize> = match &options.machines {
+        None => candidates.iter().filter(|c| c.2.is_none()).map(|c| c.0).collect(),
+        Some(names) => names
+            .iter()
+            .map(|name| {
+                let Some(&(k, _, unfit)) = candidates.iter().find(|c| c.1 == name) else {
+                    return Err(NetworkDesignError::UnknownMachine {
+                        network: network.clone(),
+                        name: name.clone(),
+                        known: candidates.iter().map(|c| c.1).collect::<Vec<_>>().join(", "),
+                    });
+                };
+                match unfit {
+                    Some(reason) => Err(NetworkDesignError::NotControllable {
+                        network: network.clone(),
+                        name: name.clone(),
+                        control_loop: loop_name(control_loop),
+                        reason,
+                    }),
+                    None => Ok(k),
+                }
+            })
+            .collect::<Result<_, _>>()?,
+    };
+    let excluded: Vec<Excluded> = candidates
+        .iter()
+        .filter(|c| !chosen.contains(&c.0))
+        .map(|&(_, name, reason)| Excluded {
+            machine: name.to_string(),
+            reason: reason.unwrap_or("not selected"),
+        })
+        .collect();
+    if chosen.is_empty() {
+        return Err(NetworkDesignError::NothingToDesign {
+            network,
+            control_loop: loop_name(control_loop),
+            excluded: excluded
+                .iter()
+                .map(|e| format!("{}: {}", e.machine, e.reason))
+                .collect::<Vec<_>>()
+                .join("; "),
+        });
+    }
+    let bound_error = |source| NetworkDesignError::Bounds {
+        network: network.clone(),
+        source,
+    };
+    let a = &options.assumptions;
+    let coupling = match &a.exchange {
+        Exchange::Network { topologies, .. } => {
+            Some(Coupling::of(plant, &chosen, *topologies).map_err(bound_error)?)
+        }
+        Exchange::Stated { .. } => None,
+    };
+    let e_q0: Vec<f64> = chosen.iter().map(|&k| op.machines[k].e_q_prime0).collect();
+    let pq = bounds::exchange_bounds(&a.exchange, coupling.as_ref(), &e_q0).map_err(bound_error)?;
+    let t_d0: Vec<f64> = chosen.iter().map(|&k| plant.machines()[k].t_d0).collect();
+    let coupled = |i: usize, j: usize| coupling.as_ref().is_none_or(|c| c.coupled(i, j));
+    let constants = bounds::bound_constants(a, &pq, &t_d0, coupled).map_err(bound_error)?;
+    let design = match &options.constants {
+        Some(d) => d.clone(),
+        None => paper_constants(control_loop)?,
+    };
+    let rows = chosen
+        .iter()
+        .zip(&constants)
+        .map(|(&k, b)| {
+            let data = &plant.machines()[k];
+            let named: Vec<(&str, &Vec<f64>)> = match control_loop {
+                ControlLoop::Excitation => vec![("gamma1", &b.gamma1), ("gamma2", &b.gamma2)],
+                ControlLoop::SteamValve => vec![("g_sin", &b.g_sin)],
+            };
+            let bounds: BTreeMap<String, Vec<f64>> = named
+                .into_iter()
+                .map(|(n, v)| (n.to_string(), v.clone()))
+                .collect();
+            Machine {
+                name: data.name.clone(),
+                table1: Table1::from(data),
+                bounds,
+                design: design.clone(),
+                printed: Default::default(),
+            }
+        })
+        .collect();
+    let title = format!(
+        "Decentralized {} control of {} ({} of {} machines)",
+        loop_name(control_loop).replace('_', "-"),
+        network
+            .file_name()
+            .map_or_else(String::new, |f| f.to_string_lossy().into_owned()),
+        chosen.len(),
+        plant.n_machines()
+    );
+    let draft = DesignFile {
+        source: network.clone(),
+        title: Some(title),
+        control_loop,
+        omega0: plant.omega0(),
+        machines: rows,
+        printed_mu_times_2pi: None,
+    };
+    // What `simulate` will read: the written text, parsed and validated like any design file.
+    let file = DesignFile::parse(&draft.to_toml(&[]), &network)?;
+    let designed = file.design()?;
+    let machines = chosen
+        .iter()
+        .zip(constants)
+        .map(|(&k, bounds)| DesignedMachine {
+            name: plant.machines()[k].name.clone(),
+            plant_index: k,
+            e_q_prime0: op.machines[k].e_q_prime0,
+            bounds,
+        })
+        .collect();
+    Ok(NetworkDesign {
+        assumptions: a.clone(),
+        machines,
+        excluded,
+        coupling,
+        file,
+        designed,
+    })
+}
+
+/// The paper's shared design constants of `control_loop` (Section 5.1 or 5.2).
+pub fn paper_constants(control_loop: ControlLoop) -> Result<Design, DesignFileError> {
+    let file = crate::controllers::paper_design_file(control_loop)?;
+    Ok(file.machines[0].design.clone())
+}
+
+impl NetworkDesign {
+    /// The comment lines a written design file starts with: what it is, how it was made and
+    /// every assumption of its bounds.
+    pub fn header(&self, command: &str) -> Vec<String> {
+        let a = &self.assumptions;
+        let mut lines = vec![
+            self.file.title.clone().unwrap_or_default(),
+            format!("Written by `{command}`; regenerate it rather than edit it."),
+            "Interconnection bounds (21)/(25) of docs/networks.md from these assumptions:".into(),
+        ];
+        match &a.exchange {
+            Exchange::Network { e_q_max, topologies } => {
+                let e = match e_q_max {
+                    bounds::EqMax::OperatingPointTimes(f) => format!("{f} x E'_q0 (operating point)"),
+                    bounds::EqMax::Absolute(v) => format!("{v} p.u. for every machine"),
+                };
+                let c = self.coupling.as_ref();
+                lines.push(format!(
+                    "  (18) per pair: P_ij = Q_ij = E'_qi,max E'_qj,max max |Y_ij| over {} topologies ({}), E'_q,max = {e}",
+                    c.map_or(0, |c| c.topologies),
+                    topologies.name()
+                ));
+                if let Some(c) = c.filter(|c| !c.skipped.is_empty()) {
+                    lines.push(format!(
+                        "  {} topologies could not be reduced and are left out (islands)",
+                        c.skipped.len()
+                    ));
+                }
+            }
+            Exchange::Stated { .. } => lines.push("  (18) |P_e|max, |Q_e|max stated per machine".into()),
+        }
+        lines.push(format!(
+            "  (19) field ceiling {} x E_q, |T'd0|min = (1 - {}) T'd0",
+            a.field_ceiling, a.t_d0_uncertainty
+        ));
+        lines.push("  (20) |sin d_ij| <= |sin d_i| + |sin d_j|".into());
+        for m in &self.machines {
+            lines.push(format!(
+                "  {}: |P_e|max = {:.6} (largest P_ij, j != i), |Q_e|max = {:.6} (largest Q_ij)",
+                m.name, m.bounds.p_max, m.bounds.q_max
+            ));
+        }
+        for e in &self.excluded {
+            lines.push(format!("Not designed (open loop): {}: {}", e.machine, e.reason));
+        }
+        lines
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_classical_machine_has_no_excitation_loop_and_a_machine_without_governor_no_valve_loop() {
+        let classical = MachineModel::Classical;
+        let one_axis = MachineModel::OneAxis {
+            td0p: 5.0,
+            xd: 1.0,
+            xq: 0.9,
+        };
+        assert!(unfit(ControlLoop::Excitation, &classical, true).is_some());
+        assert!(unfit(ControlLoop::Excitation, &one_axis, false).is_none());
+        assert!(unfit(ControlLoop::SteamValve, &one_axis, false).is_some());
+        assert!(unfit(ControlLoop::SteamValve, &classical, true).is_none());
+    }
+}
