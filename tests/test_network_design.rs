@@ -1,0 +1,194 @@
+//! The decentralized design of a whole network: the bounds (18)–(25) from the network, the
+//! design file `pgdsl design --network` writes, and that file on the plant (`docs/networks.md`).
+
+use std::process::{Command, Output};
+
+use systems::analysis::{prepare, simulate_case};
+use systems::cases::{Case, ControllerKind, LineReading};
+use systems::design_file::{ControlLoop, PAPER_EXCITATION, PAPER_STEAM_VALVE};
+use systems::imported::{ImportOptions, Imported};
+use systems::network_design::bounds::{
+    BoundAssumptions, Coupling, Exchange, Topologies, bound_constants, exchange_bounds,
+};
+use systems::network_design::{NetworkDesignError, NetworkDesignOptions, design_network};
+
+fn root() -> std::path::PathBuf {
+    env!("CARGO_MANIFEST_DIR").into()
+}
+
+fn pgdsl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pgdsl"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("the binary runs")
+}
+
+fn round4(v: &[f64]) -> Vec<f64> {
+    v.iter().map(|x| (x * 1e4).round() / 1e4).collect()
+}
+
+/// The paper's two-machine network: both machines are coupled in every topology of the study
+/// (N−1 and every bus fault), and with the assumptions of (19) and the stated 1.4/1.5 the
+/// constants are the printed (93) and (101), as the shipped design files hold them.
+#[test]
+fn the_paper_network_gives_the_printed_93_and_101() {
+    let case = Case::load(root().join("data/cases/case2.toml")).unwrap();
+    let study = case.study(LineReading::Single).unwrap();
+    let coupling = Coupling::of(&study.plant, &[0, 1], Topologies::LineOutagesAndBusFaults).unwrap();
+    // Intact, three lines out, faults at buses 1 and 2.
+    assert_eq!(coupling.topologies, 6, "{:?}", coupling.skipped);
+    assert!(coupling.coupled(0, 1) && coupling.coupled(1, 0));
+    let assumptions = BoundAssumptions {
+        exchange: Exchange::Stated {
+            p_max: vec![1.4, 1.5],
+            q_max: vec![1.4, 1.5],
+        },
+        field_ceiling: 5.0,
+        t_d0_uncertainty: 0.1,
+    };
+    let pairs = exchange_bounds(&assumptions.exchange, None, &[1.0, 1.0]).unwrap();
+    let t_d0: Vec<f64> = study.plant.machines().iter().map(|m| m.t_d0).collect();
+    let bounds = bound_constants(&assumptions, &pairs, &t_d0, |i, j| coupling.coupled(i, j)).unwrap();
+    let excitation = PAPER_EXCITATION.load().unwrap();
+    let valve = PAPER_STEAM_VALVE.load().unwrap();
+    for (i, b) in bounds.iter().enumerate() {
+        let printed = &excitation.machines[i].bounds;
+        assert_eq!(round4(&b.gamma1), printed["gamma1"], "γ_{}1j of (93)", i + 1);
+        assert_eq!(round4(&b.gamma2), printed["gamma2"], "γ_{}2j of (93)", i + 1);
+        assert_eq!(
+            round4(&b.g_sin),
+            valve.machines[i].bounds["g_sin"],
+            "g_{}j of (101)",
+            i + 1
+        );
+    }
+    assert_eq!(round4(&bounds[0].gamma1), [0.7817, 0.7817]);
+    assert_eq!(round4(&bounds[1].gamma1), [0.9662, 0.9662]);
+}
+
+/// `data/design/ieee39_excitation.toml` is what its header's command writes today: the
+/// shipped design is computed, never edited.
+#[test]
+fn the_shipped_ieee39_design_is_what_the_command_writes() {
+    let shipped = std::fs::read_to_string(root().join("data/design/ieee39_excitation.toml")).unwrap();
+    let dir = std::env::temp_dir().join(format!("pgdsl-netdesign-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let written = dir.join("ieee39.toml");
+    let o = pgdsl(&[
+        "design",
+        "--network",
+        "data/networks/matpower/case39.m",
+        "--dynamics",
+        "data/networks/psse/ieee39/ieee39.dyr",
+        "--infinite",
+        "39:1",
+        "--write",
+        written.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("30_1") && stdout.contains("38_1"), "{stdout}");
+    assert_eq!(std::fs::read_to_string(&written).unwrap(), shipped);
+    let json = pgdsl(&[
+        "design",
+        "--network",
+        "data/networks/matpower/case39.m",
+        "--dynamics",
+        "data/networks/psse/ieee39/ieee39.dyr",
+        "--infinite",
+        "39:1",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_eq!(v["machines"].as_array().unwrap().len(), 9);
+    assert_eq!(v["assumptions"]["field_ceiling"], 5.0);
+    assert_eq!(v["design"]["subsystems"].as_array().unwrap().len(), 9);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The bounds are per pair and cover the true interconnection over the study: every designed
+/// machine's own-speed bound is at least `E'_q0² |Y_ii|` of the intact network.
+#[test]
+fn ieee39_bounds_cover_the_own_speed_term() {
+    let import = ImportOptions {
+        infinite: vec![(39, "1".into())],
+        ..ImportOptions::default()
+    };
+    let imported = Imported::load(
+        &root().join("data/networks/matpower/case39.m"),
+        &root().join("data/networks/psse/ieee39/ieee39.dyr"),
+        &import,
+    )
+    .unwrap();
+    let design = design_network(&imported, &NetworkDesignOptions::new(ControlLoop::Excitation)).unwrap();
+    assert_eq!(design.machines.len(), 9);
+    assert!(design.excluded.is_empty());
+    let intact = imported.plant.reduce_intact().unwrap();
+    for (k, m) in design.machines.iter().enumerate() {
+        let i = m.plant_index;
+        let y_ii = intact.g[(i, i)].hypot(intact.b[(i, i)]);
+        assert!(m.bounds.gamma2[k] >= m.e_q_prime0.powi(2) * y_ii, "{}", m.name);
+        // (21): the own-angle term is the sum of the others.
+        let others: f64 = (0..9).filter(|&j| j != k).map(|j| m.bounds.gamma1[j]).sum();
+        assert!((m.bounds.gamma1[k] - others).abs() <= 1e-12 * others);
+    }
+}
+
+/// The shipped closed loop: the designed excitation laws hold the 3-cycle fault at bus 16,
+/// which the open loop (held field) does not survive; the certificate covers the nine designed
+/// machines by name.
+#[test]
+fn ieee39_closed_loop_holds_what_the_open_loop_loses() {
+    let case = Case::load(root().join("data/scenarios/ieee39_excitation.toml")).unwrap();
+    let prepared = prepare(&case, LineReading::Single).unwrap();
+    let design = systems::analysis::design(&case, &case.controller.run).unwrap();
+    let closed = simulate_case(&case, &prepared, ControllerKind::Derived, design.as_ref(), true).unwrap();
+    let open = simulate_case(&case, &prepared, ControllerKind::OpenLoop, None, false).unwrap();
+    assert!(closed.metrics.stable, "{}", closed.metrics.verdict());
+    assert!(!open.metrics.stable, "{}", open.metrics.verdict());
+    let cert = systems::analysis::certify(&case, &prepared, design.as_ref(), &closed)
+        .unwrap()
+        .unwrap();
+    let names: Vec<&str> = cert.machines.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "30_1", "31_1", "32_1", "33_1", "34_1", "35_1", "36_1", "37_1", "38_1"
+        ]
+    );
+}
+
+#[test]
+fn what_cannot_be_designed_is_named() {
+    let load = |file: &str, dyr: &str| {
+        Imported::load(&root().join(file), &root().join(dyr), &ImportOptions::default()).unwrap()
+    };
+    // Every Kundur machine is classical in this file: no field to control.
+    let kundur = load(
+        "data/networks/psse/kundur/kundur.raw",
+        "data/networks/psse/kundur/kundur_gencls.dyr",
+    );
+    let err = design_network(&kundur, &NetworkDesignOptions::new(ControlLoop::Excitation)).unwrap_err();
+    assert!(matches!(err, NetworkDesignError::NothingToDesign { .. }), "{err}");
+    assert!(err.to_string().contains("GENCLS"), "{err}");
+    let mut options = NetworkDesignOptions::new(ControlLoop::Excitation);
+    options.machines = Some(vec!["99_1".into()]);
+    let full = load(
+        "data/networks/psse/kundur/kundur.raw",
+        "data/networks/psse/kundur/kundur_full.dyr",
+    );
+    let err = design_network(&full, &options).unwrap_err();
+    assert!(err.to_string().contains("`99_1` is not in the network"), "{err}");
+    let o = pgdsl(&[
+        "design",
+        "--network",
+        "data/networks/psse/kundur/kundur.raw",
+        "--dynamics",
+        "data/networks/psse/kundur/kundur_full.dyr",
+        "--e-q-max",
+        "abc",
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("expected a factor like `1.2x`"));
+}
