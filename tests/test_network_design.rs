@@ -3,7 +3,7 @@
 
 use std::process::{Command, Output};
 
-use systems::analysis::{prepare, simulate_case};
+use systems::analysis::{CctOptions, CctStatus, case_cct, prepare, simulate_case};
 use systems::cases::{Case, ControllerKind, LineReading};
 use systems::design_file::{ControlLoop, PAPER_EXCITATION, PAPER_STEAM_VALVE};
 use systems::imported::{ImportOptions, Imported};
@@ -136,8 +136,8 @@ fn ieee39_bounds_cover_the_own_speed_term() {
 }
 
 /// The shipped closed loop: the designed excitation laws hold the 3-cycle fault at bus 16,
-/// which the open loop (held field) does not survive; the certificate covers the nine designed
-/// machines by name.
+/// which the open loop (held field) does not survive, nor even the trip alone; the certificate
+/// covers the nine designed machines by name.
 #[test]
 fn ieee39_closed_loop_holds_what_the_open_loop_loses() {
     let case = Case::load(root().join("data/scenarios/ieee39_excitation.toml")).unwrap();
@@ -146,7 +146,21 @@ fn ieee39_closed_loop_holds_what_the_open_loop_loses() {
     let closed = simulate_case(&case, &prepared, ControllerKind::Derived, design.as_ref(), true).unwrap();
     let open = simulate_case(&case, &prepared, ControllerKind::OpenLoop, None, false).unwrap();
     assert!(closed.metrics.stable, "{}", closed.metrics.verdict());
-    assert!(!open.metrics.stable, "{}", open.metrics.verdict());
+    // The figures docs/networks.md and the README quote.
+    let name = |k: usize| case.machines[k].name.clone();
+    assert_eq!(open.metrics.verdict_naming(name), "lost 36_1 1.554s");
+    let options = CctOptions::default();
+    let cct = case_cct(
+        &case,
+        &prepared,
+        ControllerKind::Derived,
+        design.as_ref(),
+        &options,
+    )
+    .unwrap();
+    assert_eq!(format!("{:.3}", cct.cct.unwrap()), "0.065");
+    let cct = case_cct(&case, &prepared, ControllerKind::OpenLoop, None, &options).unwrap();
+    assert_eq!(cct.status, CctStatus::UnstableWithoutFault);
     let cert = systems::analysis::certify(&case, &prepared, design.as_ref(), &closed)
         .unwrap()
         .unwrap();
