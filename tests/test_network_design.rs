@@ -67,29 +67,60 @@ fn the_paper_network_gives_the_printed_93_and_101() {
     assert_eq!(round4(&bounds[1].gamma1), [0.9662, 0.9662]);
 }
 
-/// `data/design/ieee39_excitation.toml` is what its header's command writes today: the
-/// shipped design is computed, never edited.
+/// The shipped design files are what their headers' commands write today: computed, never
+/// edited.
 #[test]
-fn the_shipped_ieee39_design_is_what_the_command_writes() {
-    let shipped = std::fs::read_to_string(root().join("data/design/ieee39_excitation.toml")).unwrap();
+fn the_shipped_designs_are_what_the_command_writes() {
     let dir = std::env::temp_dir().join(format!("pgdsl-netdesign-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let written = dir.join("ieee39.toml");
-    let o = pgdsl(&[
-        "design",
-        "--network",
-        "data/networks/matpower/case39.m",
-        "--dynamics",
-        "data/networks/psse/ieee39/ieee39.dyr",
-        "--infinite",
-        "39:1",
-        "--write",
-        written.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("30_1") && stdout.contains("38_1"), "{stdout}");
-    assert_eq!(std::fs::read_to_string(&written).unwrap(), shipped);
+    let designs: [(&str, &[&str]); 2] = [
+        (
+            "ieee39_excitation",
+            &[
+                "--network",
+                "data/networks/matpower/case39.m",
+                "--dynamics",
+                "data/networks/psse/ieee39/ieee39.dyr",
+                "--infinite",
+                "39:1",
+            ],
+        ),
+        (
+            "npcc_excitation",
+            &[
+                "--network",
+                "data/networks/psse/npcc/npcc.raw",
+                "--dynamics",
+                "data/networks/psse/npcc/npcc_full.dyr",
+            ],
+        ),
+    ];
+    for (name, args) in designs {
+        let shipped = std::fs::read_to_string(root().join(format!("data/design/{name}.toml"))).unwrap();
+        let written = dir.join(format!("{name}.toml"));
+        let mut all = vec!["design"];
+        all.extend_from_slice(args);
+        all.extend(["--write", written.to_str().unwrap()]);
+        let o = pgdsl(&all);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(std::fs::read_to_string(&written).unwrap(), shipped, "{name}");
+        let command = format!("pgdsl design {} --write FILE", args.join(" "));
+        assert!(shipped.contains(&command), "{name}: the header names `{command}`");
+    }
+    let stdout = String::from_utf8_lossy(
+        &pgdsl(&[
+            "design",
+            "--network",
+            "data/networks/psse/npcc/npcc.raw",
+            "--dynamics",
+            "data/networks/psse/npcc/npcc_full.dyr",
+        ])
+        .stdout,
+    )
+    .into_owned();
+    // NPCC: the 27 one-axis machines are designed, the 21 classical ones named as left out.
+    assert_eq!(stdout.matches("Not designed (open loop)").count(), 21, "{stdout}");
+    assert!(stdout.contains("(27 of 48 machines)"), "{stdout}");
     let json = pgdsl(&[
         "design",
         "--network",
@@ -105,6 +136,20 @@ fn the_shipped_ieee39_design_is_what_the_command_writes() {
     assert_eq!(v["assumptions"]["field_ceiling"], 5.0);
     assert_eq!(v["design"]["subsystems"].as_array().unwrap().len(), 9);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// NPCC: the 27 designed machines under the law, the 21 classical ones open loop, hold the
+/// scenario's fault that the open loop loses.
+#[test]
+fn npcc_closed_loop_holds_what_the_open_loop_loses() {
+    let case = Case::load(root().join("data/scenarios/npcc_excitation.toml")).unwrap();
+    let prepared = prepare(&case, LineReading::Single).unwrap();
+    let design = systems::analysis::design(&case, &case.controller.run).unwrap();
+    let closed = simulate_case(&case, &prepared, ControllerKind::Derived, design.as_ref(), false).unwrap();
+    let open = simulate_case(&case, &prepared, ControllerKind::OpenLoop, None, false).unwrap();
+    assert!(closed.metrics.stable, "{}", closed.metrics.verdict());
+    let name = |k: usize| case.machines[k].name.clone();
+    assert_eq!(open.metrics.verdict_naming(name), "lost 26_1 5.145s");
 }
 
 /// The bounds are per pair and cover the true interconnection over the study: every designed
