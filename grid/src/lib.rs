@@ -7,6 +7,8 @@
 //!   system base;
 //! - [`powerflow`]: Newton–Raphson AC power flow with a sparse Jacobian and sparse LU, and the
 //!   loads as constant admittances at the solution;
+//! - [`typical`]: typical one-axis machine data by rating, as `.dyr` text, for a network
+//!   published without dynamic data;
 //! - [`error`]: the one error type, [`GridError`].
 //!
 //! # Which readers, and why
@@ -25,6 +27,7 @@ pub mod matpower;
 pub mod model;
 pub mod powerflow;
 pub mod raw;
+pub mod typical;
 
 mod convert;
 mod import;

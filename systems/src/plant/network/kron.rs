@@ -40,7 +40,33 @@ impl ReducedNetwork {
 /// Eliminates the nodes `eliminate` of `y`, keeping `keep` (in that order):
 /// `Y_kk − Y_ke Y_ee⁻¹ Y_ek`. Errors if `Y_ee` is singular. Nothing assumes symmetry: the
 /// LU factorization is a general one with partial pivoting, so phase shifters reduce as well.
+///
+/// A network's `Y_ee` is sparse (a bus has a few neighbours), so beyond
+/// [`SPARSE_ELIMINATION`] eliminated nodes the factorization is a sparse LU (faer's) and
+/// `Y_ke` is applied by its non-zeros: for ACTIVSg2000 (1,568 buses eliminated onto 432
+/// machines) that is milliseconds, where the dense LU takes tens of seconds.
 pub fn kron_reduce(
+    y: &DMatrix<C64>,
+    keep: &[usize],
+    eliminate: &[usize],
+) -> Result<DMatrix<C64>, NetworkError> {
+    if eliminate.len() < SPARSE_ELIMINATION {
+        kron_reduce_dense(y, keep, eliminate)
+    } else {
+        kron_reduce_sparse(y, keep, eliminate)
+    }
+}
+
+/// From this many eliminated nodes on, [`kron_reduce`] factors `Y_ee` as a sparse matrix.
+pub const SPARSE_ELIMINATION: usize = 200;
+
+fn singular(eliminate: &[usize]) -> NetworkError {
+    NetworkError::SingularReduction {
+        eliminated: eliminate.len(),
+    }
+}
+
+fn kron_reduce_dense(
     y: &DMatrix<C64>,
     keep: &[usize],
     eliminate: &[usize],
@@ -56,15 +82,59 @@ pub fn kron_reduce(
     let y_ek = pick(eliminate, keep);
     let y_ee = pick(eliminate, eliminate);
     let lu = y_ee.lu();
-    let x = lu.solve(&y_ek).ok_or(NetworkError::SingularReduction {
-        eliminated: eliminate.len(),
-    })?;
+    let x = lu.solve(&y_ek).ok_or_else(|| singular(eliminate))?;
     if x.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
-        return Err(NetworkError::SingularReduction {
-            eliminated: eliminate.len(),
-        });
+        return Err(singular(eliminate));
     }
     Ok(y_kk - y_ke * x)
+}
+
+fn kron_reduce_sparse(
+    y: &DMatrix<C64>,
+    keep: &[usize],
+    eliminate: &[usize],
+) -> Result<DMatrix<C64>, NetworkError> {
+    use faer::linalg::solvers::Solve;
+    use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+    use faer::sparse::{SparseColMat, Triplet};
+
+    let (m, k) = (eliminate.len(), keep.len());
+    let zero = |v: &C64| v.re == 0.0 && v.im == 0.0;
+    let mut triplets = Vec::new();
+    for (c, &col) in eliminate.iter().enumerate() {
+        for (r, &row) in eliminate.iter().enumerate() {
+            let v = y[(row, col)];
+            if !zero(&v) {
+                triplets.push(Triplet::new(r, c, faer::c64::new(v.re, v.im)));
+            }
+        }
+    }
+    let y_ee = SparseColMat::<usize, faer::c64>::try_new_from_triplets(m, m, &triplets)
+        .map_err(|_| singular(eliminate))?;
+    let symbolic = SymbolicLu::try_new(y_ee.symbolic()).map_err(|_| singular(eliminate))?;
+    let lu = Lu::try_new_with_symbolic(symbolic, y_ee.as_ref()).map_err(|_| singular(eliminate))?;
+    let mut x = faer::Mat::<faer::c64>::from_fn(m, k, |r, c| {
+        let v = y[(eliminate[r], keep[c])];
+        faer::c64::new(v.re, v.im)
+    });
+    lu.solve_in_place(x.as_mut());
+    if (0..k).any(|c| (0..m).any(|r| !(x[(r, c)].re.is_finite() && x[(r, c)].im.is_finite()))) {
+        return Err(singular(eliminate));
+    }
+    let mut reduced = DMatrix::from_fn(k, k, |r, c| y[(keep[r], keep[c])]);
+    for (r, &row) in keep.iter().enumerate() {
+        for (e, &col) in eliminate.iter().enumerate() {
+            let a = y[(row, col)];
+            if zero(&a) {
+                continue;
+            }
+            for c in 0..k {
+                let v = x[(e, c)];
+                reduced[(r, c)] -= a * C64::new(v.re, v.im);
+            }
+        }
+    }
+    Ok(reduced)
 }
 
 /// Which non-kept, non-grounded nodes to eliminate. A group of buses connected to nothing
@@ -148,4 +218,68 @@ pub fn reduce(
         n_machines: machines.len(),
         sources,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A ring of `n` buses with chords and shunts, admittances drawn from a fixed sequence.
+    fn network(n: usize) -> DMatrix<C64> {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut draw = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut y = DMatrix::from_element(n, n, C64::new(0.0, 0.0));
+        let mut branch = |y: &mut DMatrix<C64>, a: usize, b: usize, v: C64| {
+            y[(a, a)] += v;
+            y[(b, b)] += v;
+            y[(a, b)] -= v;
+            y[(b, a)] -= v;
+        };
+        for k in 0..n {
+            let v = C64::new(0.5 + draw(), -5.0 - 20.0 * draw());
+            branch(&mut y, k, (k + 1) % n, v);
+            if k % 7 == 0 {
+                let v = C64::new(draw(), -10.0 * draw() - 1.0);
+                branch(&mut y, k, (k * 13 + 5) % n, v);
+            }
+            y[(k, k)] += C64::new(0.1 * draw(), 0.05 * draw());
+        }
+        y
+    }
+
+    /// The sparse path is the dense one to round-off (a phase-shifter-like asymmetry included).
+    #[test]
+    fn sparse_and_dense_reductions_agree() {
+        let n = 260;
+        let mut y = network(n);
+        y[(3, 4)] *= C64::new(0.98, 0.02);
+        let keep: Vec<usize> = (0..n).step_by(13).collect();
+        let eliminate: Vec<usize> = (0..n).filter(|k| !keep.contains(k)).collect();
+        assert!(eliminate.len() >= SPARSE_ELIMINATION);
+        let dense = kron_reduce_dense(&y, &keep, &eliminate).unwrap();
+        let sparse = kron_reduce_sparse(&y, &keep, &eliminate).unwrap();
+        let scale = dense.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let diff = (&dense - &sparse).iter().map(|v| v.norm()).fold(0.0, f64::max);
+        assert!(diff <= 1e-12 * scale, "{diff:e} of {scale:e}");
+    }
+
+    #[test]
+    fn a_singular_block_is_an_error_on_both_paths() {
+        let n = 240;
+        let mut y = network(n);
+        // Bus 1 connected to nothing: its row and column of Y_ee vanish.
+        for k in 0..n {
+            y[(1, k)] = C64::new(0.0, 0.0);
+            y[(k, 1)] = C64::new(0.0, 0.0);
+        }
+        let keep = vec![0];
+        let eliminate: Vec<usize> = (1..n).collect();
+        assert!(kron_reduce_sparse(&y, &keep, &eliminate).is_err());
+        assert!(kron_reduce_dense(&y, &keep, &eliminate).is_err());
+    }
 }
