@@ -196,7 +196,7 @@ fn command_line(args: &DesignArgs) -> String {
         c.push_str(&format!(" --machines {}", args.machines.join(",")));
     }
     match args.e_q_max {
-        EqMax::OperatingPointTimes(f) if f == 1.2 => {}
+        EqMax::OperatingPointTimes(1.2) => {}
         EqMax::OperatingPointTimes(f) => c.push_str(&format!(" --e-q-max {f}x")),
         EqMax::Absolute(v) => c.push_str(&format!(" --e-q-max {v}")),
     }

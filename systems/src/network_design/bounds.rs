@@ -456,8 +456,10 @@ mod tests {
 
     #[test]
     fn bad_assumptions_are_refused() {
-        let mut a = BoundAssumptions::default();
-        a.field_ceiling = 1.0;
+        let a = BoundAssumptions {
+            field_ceiling: 1.0,
+            ..Default::default()
+        };
         let one = PairBounds {
             p: DMatrix::from_element(1, 1, 1.0),
             q: DMatrix::from_element(1, 1, 1.0),

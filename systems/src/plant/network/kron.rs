@@ -234,7 +234,7 @@ mod tests {
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
         let mut y = DMatrix::from_element(n, n, C64::new(0.0, 0.0));
-        let mut branch = |y: &mut DMatrix<C64>, a: usize, b: usize, v: C64| {
+        let branch = |y: &mut DMatrix<C64>, a: usize, b: usize, v: C64| {
             y[(a, a)] += v;
             y[(b, b)] += v;
             y[(a, b)] -= v;
