@@ -112,3 +112,20 @@ fn binding_limits_are_reported_not_hidden() {
         "the field limits bind during the fault and must be reported"
     );
 }
+
+/// The certificate says why the bound (93) is exceeded: without saturation the model's own
+/// interconnection (16) is all there is; with it, the prefault steady state (where the bound
+/// is zero) is over the bound by the saturation term alone.
+#[test]
+fn the_reason_for_an_exceeded_bound_is_reported() {
+    for m in &run(false, false).machines {
+        assert_eq!(m.bound_exceeded_by.saturation, 0);
+    }
+    let with = run(false, true);
+    for m in &with.machines {
+        let by = m.bound_exceeded_by;
+        assert!(by.saturation > 0, "{by:?}");
+        let instants = m.bound_exceeded.len();
+        assert!(instants > 0);
+    }
+}

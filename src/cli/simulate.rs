@@ -300,9 +300,18 @@ fn certificate_table(out: &mut impl Write, done: &[RunOutput]) -> Result<(), Cli
                 m.violations_all,
                 m.within_round_off
             )?;
+            let by = &m.bound_exceeded_by;
+            let why = if by.interconnection + by.saturation + by.round_off == 0 {
+                String::new()
+            } else {
+                format!(
+                    "; why (instants): interconnection {}, saturation {}, round-off {}",
+                    by.interconnection, by.saturation, by.round_off
+                )
+            };
             writeln!(
                 out,
-                "         bound exceeded: {}",
+                "         bound exceeded: {}{why}",
                 intervals(m.bound_exceeded_s, &m.bound_exceeded)
             )?;
             writeln!(

@@ -55,6 +55,8 @@ pub struct MachineCertificate {
     pub within_round_off: usize,
     /// Where `|Δ_true| > β(z)`: the declared interconnection bound is exceeded.
     pub bound_exceeded: Vec<Interval>,
+    /// Why, instant by instant ([`ExceededBy`]).
+    pub bound_exceeded_by: ExceededBy,
     /// Where an input limit binds (field voltage, valve position, rate or command).
     pub limits_binding: Vec<Interval>,
     /// Where the applied input differs from the law at the recorded state: a limit, or the
@@ -64,6 +66,26 @@ pub struct MachineCertificate {
     /// `W_i(t)` at every recorded instant.
     pub storage: Vec<f64>,
 }
+
+/// Why the true unmodelled term left its bound, in recorded instants (`docs/networks.md`,
+/// "Where the argument is an assumption").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct ExceededBy {
+    /// The interconnection alone (γ_i of (16), g_i of (23)) exceeds the bound: an assumption
+    /// of (18)–(20) fails there — the exchange bound, the field rate (19) of another machine,
+    /// or the coordinates of (20) (near the operating point the bound vanishes while γ_i does
+    /// not as long as E'_q moves).
+    pub interconnection: usize,
+    /// The interconnection is within the bound, and the saturation term (96) that the design
+    /// ignores takes the total over it (at the prefault steady state too).
+    pub saturation: usize,
+    /// Over by less than [`ROUND_OFF`]: at a steady state, where the bound is zero and the
+    /// recorded term is round-off.
+    pub round_off: usize,
+}
+
+/// An excess over the bound this small (absolute, the terms are of order 1) is round-off.
+pub const ROUND_OFF: f64 = 1e-12;
 
 /// The empirical L2 ratio beside the design level (μ, L2 convention).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -121,6 +143,8 @@ struct Point {
     x: Vec<f64>,
     u: f64,
     delta: f64,
+    /// The interconnection part of `delta` alone (without the saturation the design ignores).
+    interconnection: f64,
     d: f64,
     limited: bool,
 }
@@ -161,6 +185,7 @@ pub fn excitation(
                 x: vec![m.delta_deg[k].to_radians() - o.delta0, omega, m.p_e[k] - o.p_m0],
                 u: v_f,
                 delta: m.gamma[k] - saturation * i_q / data.t_d0,
+                interconnection: m.gamma[k],
                 d: d[i],
                 limited: m.limits[k].any(),
             });
@@ -207,6 +232,7 @@ pub fn steam_valve(
                         ],
                         u: m.p_c[k] - o.p_c0,
                         delta: m.g[k],
+                        interconnection: m.g[k],
                         d: d[i],
                         limited: m.limits[k].any(),
                     }
@@ -310,6 +336,7 @@ fn check<S: Subsystem>(
             violations_all: 0,
             within_round_off: 0,
             bound_exceeded: Vec::new(),
+            bound_exceeded_by: ExceededBy::default(),
             limits_binding: Vec::new(),
             input_deviates: Vec::new(),
             storage: Vec::with_capacity(points.len()),
@@ -350,6 +377,16 @@ fn check<S: Subsystem>(
                 fails = !round_off;
             }
             let m = &mut machines[i];
+            if over {
+                let by = &mut m.bound_exceeded_by;
+                if p.delta.abs() - beta <= ROUND_OFF {
+                    by.round_off += 1;
+                } else if p.interconnection.abs() - beta > ROUND_OFF {
+                    by.interconnection += 1;
+                } else {
+                    by.saturation += 1;
+                }
+            }
             // Instants within round-off carry no verdict and no slack.
             let counted = if round_off { f64::INFINITY } else { slack };
             m.worst_slack_all = m.worst_slack_all.min(counted);

@@ -8,7 +8,7 @@ use serde::Serialize;
 use super::AnalysisError;
 use super::run::{Prepared, Run, context, run_setup};
 use crate::cases::Case;
-use crate::certificate::{self, Certificate, Interval, L2Estimate};
+use crate::certificate::{self, Certificate, ExceededBy, Interval, L2Estimate};
 use crate::controllers::placement;
 use crate::design_file::{DerivedLaw, DesignedLoop};
 
@@ -33,6 +33,8 @@ pub struct MachineCertificateSummary {
     pub bound_exceeded: Vec<Interval>,
     /// Their total length (s).
     pub bound_exceeded_s: f64,
+    /// Why, in recorded instants.
+    pub bound_exceeded_by: ExceededBy,
     /// Where an input limit binds (field voltage, valve position, rate or command).
     pub limits_binding: Vec<Interval>,
     pub limits_binding_s: f64,
@@ -76,6 +78,7 @@ impl CertificateSummary {
                     violations_all: m.violations_all,
                     within_round_off: m.within_round_off,
                     bound_exceeded_s: total(&m.bound_exceeded),
+                    bound_exceeded_by: m.bound_exceeded_by,
                     bound_exceeded: m.bound_exceeded,
                     limits_binding_s: total(&m.limits_binding),
                     limits_binding: m.limits_binding,
