@@ -72,7 +72,7 @@ fn missing_machines_are_named() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("scenario-errors");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("one_machine.toml");
-    std::fs::write(&path, one).unwrap();
+    std::fs::write(&path, &one).unwrap();
     let text = case_text(1).replace(
         "evaluation = \"continuous\"",
         &format!("evaluation = \"continuous\"\ndesign = \"{}\"", path.display()),
@@ -84,10 +84,14 @@ fn missing_machines_are_named() {
         "\"printed94\" is printed for 1 machines",
     );
     let text = text.replace("\"printed94\", ", "");
+    // A design of gen1 alone is placed on gen1 by name (gen2 runs open loop): it loads.
+    run_stages(&text).expect("a design of some machines by name");
+    // A design machine the plant does not have is named.
+    std::fs::write(&path, one.replace("name = \"gen1\"", "name = \"gen9\"")).unwrap();
     error(
         &text,
         "`controller.design`",
-        "the design has 1 subsystem(s), the plant 2 machine(s)",
+        "the design has 1 subsystem(s), the plant 2 machine(s), and the design's machines `gen9` are not among the plant's by name",
     );
 }
 
