@@ -1,67 +1,240 @@
-//! Algebraic network quantities (8)–(13) of every machine for a given state.
+//! Algebraic network quantities (8)–(13) of every machine for a given state, evaluated
+//! without allocating and with one `sin_cos` per machine angle.
+//!
+//! # The angle-difference identity
+//!
+//! With the node phasors `V_j = E_j e^{jθ_j}` (`E'_qj ∠ δ_j` for a machine, `V ∠ θ` for an
+//! infinite bus) and the injected currents `I_i = Σ_j Y_ij V_j`, `Y = G + jB` (row `i`, so a
+//! phase shifter's non-symmetric `Y` needs nothing special),
+//! `sin(θ_i − θ_j) = sin θ_i cos θ_j − cos θ_i sin θ_j` and
+//! `cos(θ_i − θ_j) = cos θ_i cos θ_j + sin θ_i sin θ_j` turn the sums of (10)–(11) into
+//!
+//! ```text
+//! I_qi = Σ_j E_j (G_ij cos δ_ij + B_ij sin δ_ij) = cos θ_i Re I_i + sin θ_i Im I_i
+//! I_di = Σ_j E_j (G_ij sin δ_ij − B_ij cos δ_ij) = sin θ_i Re I_i − cos θ_i Im I_i
+//! ```
+//!
+//! so an evaluation costs one `sin_cos` per node and four multiply-adds per machine pair
+//! (two when the network is lossless), in place of a `sin_cos` per pair. The pair loop runs
+//! down the columns of `G` and `B` (`nalgebra` stores them column-major), so its inner loop
+//! reads contiguous memory. The straightforward sums stay in the tests as the oracle.
 
 use super::network::ReducedNetwork;
-use super::state::{MachineState, STATES_PER_MACHINE};
+use super::state::{MachineState, STATES_PER_MACHINE, StateVar};
 
 /// Electrical quantities of one machine, (8)–(13). With losses (`G ≠ 0`) the sums carry the
 /// usual `G cos + B sin` terms; for the paper's lossless network they are (8)–(11) exactly.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Electrical {
-    /// `P_e = Σ_j E'_qi E'_qj (G_ij cos δ_ij + B_ij sin δ_ij)`, (8).
+    /// `P_e = Σ_j E'_qi E'_qj (G_ij cos δ_ij + B_ij sin δ_ij)`, (8); `P_e = E'_q I_q`.
     pub p_e: f64,
-    /// `Q_e = Σ_j E'_qi E'_qj (G_ij sin δ_ij − B_ij cos δ_ij)`, (9).
+    /// `Q_e = Σ_j E'_qi E'_qj (G_ij sin δ_ij − B_ij cos δ_ij)`, (9); `Q_e = E'_q I_d`.
     pub q_e: f64,
-    /// `I_d = Σ_j E'_qj (G_ij sin δ_ij − B_ij cos δ_ij)`, (10); `Q_e = E'_q I_d`.
+    /// `I_d = Σ_j E'_qj (G_ij sin δ_ij − B_ij cos δ_ij)`, (10).
     pub i_d: f64,
-    /// `I_q = Σ_j E'_qj (G_ij cos δ_ij + B_ij sin δ_ij)`, (11); `P_e = E'_q I_q`.
+    /// `I_q = Σ_j E'_qj (G_ij cos δ_ij + B_ij sin δ_ij)`, (11).
     pub i_q: f64,
     /// `V_t = sqrt((E'_q − x'_d I_d)² + (x'_d I_q)²)`, (13): the generator terminal voltage
     /// behind `x'_d` (on the machine side of the step-up transformer).
     pub v_t: f64,
 }
 
-/// Magnitude and angle of every kept node: machines from the state, infinite buses fixed.
-pub fn node_voltages(net: &ReducedNetwork, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let n = net.n_machines;
-    let mut e = Vec::with_capacity(net.n_nodes());
-    let mut theta = Vec::with_capacity(net.n_nodes());
-    for i in 0..n {
-        e.push(x[i * STATES_PER_MACHINE + 2]);
-        theta.push(x[i * STATES_PER_MACHINE]);
+/// Scratch space of the network sums for one reduced network: allocated once (per segment
+/// of a simulation), reused by every evaluation.
+#[derive(Debug, Clone)]
+pub(crate) struct NetworkWorkspace {
+    n_machines: usize,
+    /// `G_ij = 0` for every pair (exactly): the `G` half of every sum is skipped.
+    lossless: bool,
+    /// `cos θ_i`, `sin θ_i` of every machine at the last evaluation.
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+    /// `Re V_j`, `Im V_j` of every kept node; the infinite buses' entries are fixed.
+    v_re: Vec<f64>,
+    v_im: Vec<f64>,
+    /// `Re I_i`, `Im I_i` of every machine.
+    i_re: Vec<f64>,
+    i_im: Vec<f64>,
+    /// The phasors `U`, `W` of the interconnection γ (16) and `Y U`, one entry per machine.
+    u_re: Vec<f64>,
+    u_im: Vec<f64>,
+    w_re: Vec<f64>,
+    w_im: Vec<f64>,
+    yu_re: Vec<f64>,
+    yu_im: Vec<f64>,
+}
+
+impl NetworkWorkspace {
+    /// A workspace for `net`, with the infinite buses' phasors filled in.
+    pub fn new(net: &ReducedNetwork) -> Self {
+        let (n, m) = (net.n_machines, net.n_nodes());
+        let mut v_re = vec![0.0; m];
+        let mut v_im = vec![0.0; m];
+        for (k, &(v, angle)) in net.sources.iter().enumerate() {
+            let (s, c) = angle.sin_cos();
+            v_re[n + k] = v * c;
+            v_im[n + k] = v * s;
+        }
+        Self {
+            n_machines: n,
+            lossless: net.g.iter().all(|&g| g == 0.0),
+            cos: vec![0.0; n],
+            sin: vec![0.0; n],
+            v_re,
+            v_im,
+            i_re: vec![0.0; n],
+            i_im: vec![0.0; n],
+            u_re: vec![0.0; n],
+            u_im: vec![0.0; n],
+            w_re: vec![0.0; n],
+            w_im: vec![0.0; n],
+            yu_re: vec![0.0; n],
+            yu_im: vec![0.0; n],
+        }
     }
-    for &(v, angle) in &net.sources {
-        e.push(v);
-        theta.push(angle);
+}
+
+impl NetworkWorkspace {
+    /// `cos δ_i`, `sin δ_i` and `V_i = E'_qi e^{jδ_i}` of every machine of `x`: the one
+    /// `sin_cos` per machine of an evaluation.
+    pub fn load_machines(&mut self, x: &[f64]) {
+        for i in 0..self.n_machines {
+            let s = MachineState::read(x, i);
+            let (sin, cos) = s.delta.sin_cos();
+            self.sin[i] = sin;
+            self.cos[i] = cos;
+            self.v_re[i] = s.e_q_prime * cos;
+            self.v_im[i] = s.e_q_prime * sin;
+        }
     }
-    (e, theta)
+}
+
+/// `(out_re, out_im) = Y[0..n, ·] (v_re + j v_im)`, column by column: the rows of the machines
+/// of `Y = G + jB` times the phasors `v` of the first `v_re.len()` nodes.
+fn machine_currents(
+    net: &ReducedNetwork,
+    lossless: bool,
+    (v_re, v_im): (&[f64], &[f64]),
+    (out_re, out_im): (&mut [f64], &mut [f64]),
+) {
+    let (n, m) = (out_re.len(), net.n_nodes());
+    out_re.fill(0.0);
+    out_im.fill(0.0);
+    let (g, b) = (net.g.as_slice(), net.b.as_slice());
+    for (j, (&vr, &vi)) in v_re.iter().zip(v_im).enumerate() {
+        let b_col = &b[j * m..j * m + n];
+        if lossless {
+            for ((re, im), &b) in out_re.iter_mut().zip(out_im.iter_mut()).zip(b_col) {
+                *re -= b * vi;
+                *im += b * vr;
+            }
+        } else {
+            let g_col = &g[j * m..j * m + n];
+            for (((re, im), &g), &b) in out_re.iter_mut().zip(out_im.iter_mut()).zip(g_col).zip(b_col) {
+                *re += g * vr - b * vi;
+                *im += g * vi + b * vr;
+            }
+        }
+    }
+}
+
+/// (8)–(13) for every machine into `out` (one entry per machine), through the workspace of
+/// `net`. `x_d_prime[i]` is machine i's `x'_d` (for (13)).
+pub(crate) fn machine_electrical_into(
+    net: &ReducedNetwork,
+    x_d_prime: &[f64],
+    x: &[f64],
+    ws: &mut NetworkWorkspace,
+    out: &mut [Electrical],
+) {
+    let n = ws.n_machines;
+    ws.load_machines(x);
+    machine_currents(
+        net,
+        ws.lossless,
+        (&ws.v_re, &ws.v_im),
+        (&mut ws.i_re, &mut ws.i_im),
+    );
+    for (i, el) in out.iter_mut().enumerate().take(n) {
+        let e_q_prime = x[i * STATES_PER_MACHINE + StateVar::EqPrime as usize];
+        let (re, im, sin, cos) = (ws.i_re[i], ws.i_im[i], ws.sin[i], ws.cos[i]);
+        // (11), (10) through the angle-difference identity (module doc).
+        let i_q = cos * re + sin * im;
+        let i_d = sin * re - cos * im;
+        let xp = x_d_prime[i];
+        let (u, v) = (e_q_prime - xp * i_d, xp * i_q);
+        *el = Electrical {
+            // (8), (9)
+            p_e: e_q_prime * i_q,
+            q_e: e_q_prime * i_d,
+            i_d,
+            i_q,
+            // (13): p.u. quantities of order one, no overflow to guard against (no `hypot`).
+            v_t: (u * u + v * v).sqrt(),
+        };
+    }
 }
 
 /// (8)–(13) for every machine. `x_d_prime[i]` is machine i's `x'_d` (for (13)).
 pub fn machine_electrical(net: &ReducedNetwork, x_d_prime: &[f64], x: &[f64]) -> Vec<Electrical> {
-    let (e, theta) = node_voltages(net, x);
-    (0..net.n_machines)
-        .map(|i| {
-            let e_q_prime = MachineState::read(x, i).e_q_prime;
-            let (mut i_q, mut i_d, mut p_e, mut q_e) = (0.0, 0.0, 0.0, 0.0);
-            for j in 0..net.n_nodes() {
-                let (s, c) = (theta[i] - theta[j]).sin_cos();
-                let (g, b) = (net.g[(i, j)], net.b[(i, j)]);
-                // (10), (11)
-                i_q += e[j] * (g * c + b * s);
-                i_d += e[j] * (g * s - b * c);
-                // (8), (9) summed as printed (not as E'_q·I), so P_e = E'_q I_q and
-                // Q_e = E'_q I_d stay checkable identities.
-                p_e += e_q_prime * e[j] * (g * c + b * s);
-                q_e += e_q_prime * e[j] * (g * s - b * c);
-            }
-            let xp = x_d_prime[i];
-            Electrical {
-                p_e,
-                q_e,
-                i_d,
-                i_q,
-                v_t: (e_q_prime - xp * i_d).hypot(xp * i_q),
-            }
-        })
-        .collect()
+    let mut ws = NetworkWorkspace::new(net);
+    let mut out = vec![Electrical::default(); net.n_machines];
+    machine_electrical_into(net, x_d_prime, x, &mut ws, &mut out);
+    out
 }
+
+/// The excitation interconnection `γ_i` of (16) into `out`, through the workspace that has
+/// just loaded the same `x` ([`NetworkWorkspace::load_machines`], as
+/// [`machine_electrical_into`] does).
+/// `dx` is the plant derivative at `x` (it supplies `E'_qj'`). The two sums of
+/// [`excitation_interconnection`](super::excitation_interconnection) are
+///
+/// ```text
+/// Σ_j E'_qj' (G_ij cos δ_ij + B_ij sin δ_ij)      = cos θ_i Re (Y U)_i + sin θ_i Im (Y U)_i
+/// Σ_j E'_qj ω_j (B_ij cos δ_ij − G_ij sin δ_ij) = cos θ_i Im (Y W)_i − sin θ_i Re (Y W)_i
+/// ```
+///
+/// with `U_j = E'_qj' e^{jδ_j}`, `W_j = E'_qj ω_j e^{jδ_j}` over the machines only (an infinite
+/// bus has `E' ' = ω = 0`).
+pub(crate) fn excitation_interconnection_into(
+    net: &ReducedNetwork,
+    x: &[f64],
+    dx: &[f64],
+    ws: &mut NetworkWorkspace,
+    out: &mut [f64],
+) {
+    let NetworkWorkspace {
+        n_machines,
+        lossless,
+        cos,
+        sin,
+        i_re,
+        i_im,
+        u_re,
+        u_im,
+        w_re,
+        w_im,
+        yu_re,
+        yu_im,
+        ..
+    } = ws;
+    for j in 0..*n_machines {
+        let s = MachineState::read(x, j);
+        let e_dot = dx[j * STATES_PER_MACHINE + StateVar::EqPrime as usize];
+        u_re[j] = e_dot * cos[j];
+        u_im[j] = e_dot * sin[j];
+        w_re[j] = s.e_q_prime * s.omega * cos[j];
+        w_im[j] = s.e_q_prime * s.omega * sin[j];
+    }
+    machine_currents(net, *lossless, (u_re, u_im), (yu_re, yu_im));
+    // Y W into the current buffers (the currents of (10)–(11) are no longer needed).
+    machine_currents(net, *lossless, (w_re, w_im), (i_re, i_im));
+    for (i, gamma) in out.iter_mut().enumerate().take(*n_machines) {
+        let e_dot_sum = cos[i] * yu_re[i] + sin[i] * yu_im[i];
+        let omega_sum = cos[i] * i_im[i] - sin[i] * i_re[i];
+        *gamma = x[i * STATES_PER_MACHINE + StateVar::EqPrime as usize] * (e_dot_sum - omega_sum);
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,10 +1,9 @@
 //! The true interconnection terms seen by each subsystem, computed from the full plant
 //! state (for certificate checks against the declared bounds (93), (101)).
 
-use super::electrical::{Electrical, node_voltages};
+use super::electrical::{Electrical, NetworkWorkspace, excitation_interconnection_into};
 use super::init::OperatingPoint;
 use super::network::ReducedNetwork;
-use super::state::{STATES_PER_MACHINE, StateVar, state_index};
 
 /// Excitation interconnection `γ_i` of (16).
 ///
@@ -20,22 +19,14 @@ use super::state::{STATES_PER_MACHINE, StateVar, state_index};
 /// the sums running over all machines including `i` (infinite buses have `E' ' = ω = 0`).
 /// Lossless (`G = 0`): `γ_i = E'_qi Σ_j E'_qj' B_ij sin δ_ij − E'_qi Σ_j E'_qj B_ij cos δ_ij ω_j`.
 /// `dx` is the plant derivative at `x` (it supplies `E'_qj'`).
+/// (The simulator evaluates it without allocating and with one `sin_cos` per machine, by the
+/// angle-difference identity of `electrical.rs`.)
 pub fn excitation_interconnection(net: &ReducedNetwork, x: &[f64], dx: &[f64]) -> Vec<f64> {
-    let (e, theta) = node_voltages(net, x);
-    let n = net.n_machines;
-    (0..n)
-        .map(|i| {
-            let mut sum = 0.0;
-            for j in 0..n {
-                let (s, c) = (theta[i] - theta[j]).sin_cos();
-                let (g, b) = (net.g[(i, j)], net.b[(i, j)]);
-                let e_dot_j = dx[state_index(j, StateVar::EqPrime)];
-                let omega_j = x[j * STATES_PER_MACHINE + StateVar::Omega as usize];
-                sum += e_dot_j * (g * c + b * s) - e[j] * (b * c - g * s) * omega_j;
-            }
-            e[i] * sum
-        })
-        .collect()
+    let mut ws = NetworkWorkspace::new(net);
+    ws.load_machines(x);
+    let mut gamma = vec![0.0; net.n_machines];
+    excitation_interconnection_into(net, x, dx, &mut ws, &mut gamma);
+    gamma
 }
 
 /// Steam-valve interconnection `g_i = P_ei − P_m0i` (docs/theory.md §4: `Δ_0 = −g_i`).
