@@ -175,15 +175,31 @@ impl Plant {
         drives: &[MachineDrive],
         dx: &mut [f64],
     ) -> Vec<ValveMotion> {
-        self.machines
-            .iter()
-            .enumerate()
-            .map(|(i, m)| {
-                let s = MachineState::read(x, i);
-                let (d, motion) = machine_derivative(m, &s, &el[i], &drives[i], self.omega0, self.saturation);
-                dx[i * STATES_PER_MACHINE..(i + 1) * STATES_PER_MACHINE].copy_from_slice(&d);
-                motion
-            })
-            .collect()
+        let mut motion = vec![ValveMotion::default(); self.machines.len()];
+        self.derivatives_into(el, x, drives, dx, &mut motion);
+        motion
+    }
+
+    /// As [`Plant::derivatives_with`], writing the valve-limit activity into `motion` (one
+    /// entry per machine): the simulator's allocation-free form.
+    pub(crate) fn derivatives_into(
+        &self,
+        el: &[Electrical],
+        x: &[f64],
+        drives: &[MachineDrive],
+        dx: &mut [f64],
+        motion: &mut [ValveMotion],
+    ) {
+        for (i, m) in self.machines.iter().enumerate() {
+            let s = MachineState::read(x, i);
+            let (d, mo) = machine_derivative(m, &s, &el[i], &drives[i], self.omega0, self.saturation);
+            dx[i * STATES_PER_MACHINE..(i + 1) * STATES_PER_MACHINE].copy_from_slice(&d);
+            motion[i] = mo;
+        }
+    }
+
+    /// `x'_d` of every machine (for (13)).
+    pub(crate) fn x_d_prime(&self) -> &[f64] {
+        &self.x_d_prime
     }
 }

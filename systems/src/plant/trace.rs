@@ -243,16 +243,14 @@ impl Trace {
                 }
                 let l = m.limits[k];
                 // Limit flags as a 4-character code: F(ield), P(osition), R(ate), C(ommand).
-                let code: String = [
-                    (l.field, 'F'),
-                    (l.valve_position, 'P'),
-                    (l.valve_rate, 'R'),
-                    (l.valve_command, 'C'),
-                ]
-                .iter()
-                .map(|&(on, ch)| if on { ch } else { '-' })
-                .collect();
-                write!(w, ",{code}")?;
+                let flag = |on: bool, ch: u8| if on { ch } else { b'-' };
+                w.write_all(&[
+                    b',',
+                    flag(l.field, b'F'),
+                    flag(l.valve_position, b'P'),
+                    flag(l.valve_rate, b'R'),
+                    flag(l.valve_command, b'C'),
+                ])?;
             }
             if let Some(coi) = &self.coi {
                 write!(w, ",{},{}", coi.delta_deg[k], coi.omega[k])?;

@@ -1,7 +1,9 @@
 //! One segment handed to an `ode_solvers` method.
 
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, Dyn, OVector, U1};
 use ode_solvers::dop_shared::IntegrationError;
-use ode_solvers::{DVector, Dop853, Dopri5, OutputType};
+use ode_solvers::{Dop853, Dopri5, OutputType};
 
 use super::options::{SimOptions, Solver};
 use super::segment::Segment;
@@ -10,6 +12,10 @@ use crate::plant::error::SolverFailure;
 pub(super) type SegmentEnd = (f64, Vec<f64>, ode_solvers::dop_shared::Stats);
 
 /// Integrates one segment `[t0, t1]` from `x`.
+///
+/// A plant of up to four machines is integrated in a fixed-size vector (on the stack), so the
+/// solver's vector arithmetic allocates nothing; a larger one in a `DVector`. The arithmetic
+/// is the same element by element either way.
 pub(super) fn integrate(
     seg: &mut Segment<'_>,
     t0: f64,
@@ -17,7 +23,28 @@ pub(super) fn integrate(
     x: &[f64],
     o: &SimOptions,
 ) -> Result<SegmentEnd, (f64, SolverFailure)> {
-    let y0 = DVector::from_column_slice(x);
+    match x.len() {
+        5 => integrate_in(seg, t0, t1, x, o, Const::<5>),
+        10 => integrate_in(seg, t0, t1, x, o, Const::<10>),
+        15 => integrate_in(seg, t0, t1, x, o, Const::<15>),
+        20 => integrate_in(seg, t0, t1, x, o, Const::<20>),
+        n => integrate_in(seg, t0, t1, x, o, Dyn(n)),
+    }
+}
+
+/// [`integrate`] in vectors of dimension `dim` (`x.len()`).
+fn integrate_in<D: Dim>(
+    seg: &mut Segment<'_>,
+    t0: f64,
+    t1: f64,
+    x: &[f64],
+    o: &SimOptions,
+    dim: D,
+) -> Result<SegmentEnd, (f64, SolverFailure)>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let y0 = OVector::<f64, D>::from_column_slice_generic(dim, U1, x);
     let h_max = o.max_step.min(t1 - t0);
     let n_stiff = o.stiffness_check_interval.unwrap_or(u32::MAX);
     let n_max = o.max_steps_per_segment;

@@ -14,12 +14,12 @@ pub use options::{
 pub use pointwise::closed_loop_derivative;
 pub use segment::LossOfSynchronism;
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 
 use integrate::integrate;
 use schedule::{SampleKind, boundaries};
-use segment::{Held, Segment, SyncMonitor, inertia_weighted_mean};
+use segment::{Held, Segment, SyncMonitor, Workspace, inertia_weighted_mean};
 
 use super::control::{Evaluation, FieldInput, MachineControl, TurbineInput};
 use super::error::{Quantity, SimError};
@@ -188,6 +188,7 @@ pub fn simulate_from(
                 trace: trace.as_mut(),
                 record_interval: options.record_interval,
                 valve_overshoot: false,
+                ws: RefCell::new(Workspace::new(plant, net)),
             };
             seg.record(t, &x);
             let result = integrate(&mut seg, t, b.t, &x, options);
@@ -260,6 +261,7 @@ pub fn simulate_from(
             trace: Some(tr),
             record_interval: 0.0,
             valve_overshoot: false,
+            ws: RefCell::new(Workspace::new(plant, net)),
         };
         seg.record(t, &x);
     }

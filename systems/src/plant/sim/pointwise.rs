@@ -1,10 +1,10 @@
 //! The closed-loop right-hand side at a single point, outside a simulation.
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 
 use super::sample;
 use super::schedule::SampleKind;
-use super::segment::{Held, Segment, SyncMonitor};
+use super::segment::{Held, Segment, SyncMonitor, Workspace};
 use crate::plant::control::MachineControl;
 use crate::plant::error::SimError;
 use crate::plant::init::OperatingPoint;
@@ -94,10 +94,12 @@ pub fn closed_loop_derivative(
         trace: None,
         record_interval: 0.0,
         valve_overshoot: false,
+        ws: RefCell::new(Workspace::new(plant, net)),
     };
-    let ev = seg.evaluate(t, x, dx, true);
+    let mut ws = seg.ws.borrow_mut();
+    seg.evaluate(&mut ws, t, x, dx, true);
     if let Some((t, machine, quantity)) = seg.nonfinite.get() {
         return Err(SimError::NonFinite { t, machine, quantity });
     }
-    Ok(ev.map(|e| e.samples).unwrap_or_default())
+    Ok(ws.samples.clone())
 }

@@ -1,15 +1,20 @@
 //! One segment of the integration: the plant with a fixed topology, fixed disturbance and
 //! fixed held (sampled) inputs, as an `ode_solvers::System`.
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 
-use ode_solvers::{DVector, System};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector};
+use ode_solvers::System;
 
-use crate::plant::control::{FieldInput, MachineControl, TurbineInput};
-use crate::plant::dynamics::{MachineDrive, TurbineDrive};
+use crate::plant::control::{Evaluation, FieldInput, MachineControl, TurbineInput};
+use crate::plant::dynamics::{MachineDrive, TurbineDrive, ValveMotion};
+use crate::plant::electrical::{
+    Electrical, NetworkWorkspace, excitation_interconnection_into, machine_electrical_into,
+};
 use crate::plant::error::Quantity;
 use crate::plant::init::OperatingPoint;
-use crate::plant::interconnection::excitation_interconnection;
+use crate::plant::measurement::LocalMeasurement;
 use crate::plant::model::Plant;
 use crate::plant::network::ReducedNetwork;
 use crate::plant::state::{MachineState, STATES_PER_MACHINE, StateVar};
@@ -122,6 +127,52 @@ pub(crate) fn inertia_weighted_mean(h: &[f64], v: impl Iterator<Item = f64>) -> 
 /// A non-finite value met during an evaluation.
 pub(crate) type NonFiniteRecord = (f64, usize, Quantity);
 
+/// The inputs of one machine at an evaluation, before and after the limits (for a trace row).
+#[derive(Debug, Clone, Copy, Default)]
+struct Inputs {
+    e_f_command: f64,
+    e_f: f64,
+    field_clipped: bool,
+    p_c_command: f64,
+    p_c: f64,
+    p_c_clipped: bool,
+}
+
+/// Scratch space of the right-hand side: allocated once per segment, reused by every
+/// evaluation, so the solver's calls allocate nothing.
+pub(crate) struct Workspace {
+    network: NetworkWorkspace,
+    el: Vec<Electrical>,
+    drives: Vec<MachineDrive>,
+    inputs: Vec<Inputs>,
+    motion: Vec<ValveMotion>,
+    /// The derivative at a recorded point, `γ` and the trace row itself.
+    row_dx: Vec<f64>,
+    gamma: Vec<f64>,
+    pub samples: Vec<MachineSample>,
+}
+
+impl Workspace {
+    pub fn new(plant: &Plant, net: &ReducedNetwork) -> Self {
+        let n = plant.n_machines();
+        let held = MachineDrive {
+            e_f: 0.0,
+            turbine: TurbineDrive::ConstantPm,
+            d: 0.0,
+        };
+        Self {
+            network: NetworkWorkspace::new(net),
+            el: vec![Electrical::default(); n],
+            drives: vec![held; n],
+            inputs: vec![Inputs::default(); n],
+            motion: vec![ValveMotion::default(); n],
+            row_dx: vec![0.0; plant.n_states()],
+            gamma: vec![0.0; n],
+            samples: vec![MachineSample::default(); n],
+        }
+    }
+}
+
 /// Everything the right-hand side depends on in one segment.
 pub(crate) struct Segment<'a> {
     pub plant: &'a Plant,
@@ -139,48 +190,53 @@ pub(crate) struct Segment<'a> {
     /// so the caller can put the valve back on its stop (the non-windup integrator) and
     /// restart.
     pub valve_overshoot: bool,
-}
-
-/// The full evaluation at one point: derivative and everything a trace row needs.
-pub(crate) struct Evaluated {
-    pub samples: Vec<MachineSample>,
+    /// The right-hand side's scratch space ([`Workspace::new`] for `plant` and `net`).
+    pub ws: RefCell<Workspace>,
 }
 
 impl Segment<'_> {
     /// Field command of machine `i` before limits.
-    fn field_command(&self, i: usize, m: &crate::plant::measurement::LocalMeasurement) -> f64 {
+    fn field_command(&self, i: usize, m: &LocalMeasurement) -> f64 {
         match &self.controls[i].field {
             FieldInput::Constant => self.op.machines[i].e_f0,
             FieldInput::Law {
                 controller,
-                evaluation: crate::plant::control::Evaluation::Continuous,
+                evaluation: Evaluation::Continuous,
             } => controller.field_voltage(m),
             FieldInput::Law { .. } => self.held[i].e_f_command,
         }
     }
 
     /// Valve command of machine `i` before limits, `None` for constant `P_m`.
-    fn valve_command(&self, i: usize, m: &crate::plant::measurement::LocalMeasurement) -> Option<f64> {
+    fn valve_command(&self, i: usize, m: &LocalMeasurement) -> Option<f64> {
         match &self.controls[i].turbine {
             TurbineInput::ConstantPm => None,
             TurbineInput::Governor {
                 controller,
-                evaluation: crate::plant::control::Evaluation::Continuous,
+                evaluation: Evaluation::Continuous,
             } => Some(controller.valve_command(m)),
             TurbineInput::Governor { .. } => Some(self.held[i].p_c_command),
         }
     }
 
-    /// Writes `dx` at `(t, x)`. With `full`, also returns the trace row (γ included).
-    pub fn evaluate(&self, t: f64, x: &[f64], dx: &mut [f64], full: bool) -> Option<Evaluated> {
-        let n = self.plant.n_machines();
-        let el = self.plant.electrical(self.net, x);
-        let mut drives = Vec::with_capacity(n);
-        let mut cmds = Vec::with_capacity(n);
+    /// Writes `dx` at `(t, x)`: (8)–(13), the inputs after their limits, (1)–(5). With
+    /// `full`, also the trace row into `ws.samples` (`γ_i` of (16) included).
+    pub fn evaluate(&self, ws: &mut Workspace, t: f64, x: &[f64], dx: &mut [f64], full: bool) {
+        let Workspace {
+            network,
+            el,
+            drives,
+            inputs,
+            motion,
+            gamma,
+            samples,
+            ..
+        } = ws;
+        machine_electrical_into(self.net, self.plant.x_d_prime(), x, network, el);
         for (i, machine) in self.plant.machines().iter().enumerate() {
-            let meas = self.plant.measurement(t, x, &el, i);
-            let e_f_cmd = self.field_command(i, &meas);
-            let (e_f, field_clipped) = machine.field_limits.apply(e_f_cmd);
+            let meas = self.plant.measurement(t, x, el, i);
+            let e_f_command = self.field_command(i, &meas);
+            let (e_f, field_clipped) = machine.field_limits.apply(e_f_command);
             if !e_f.is_finite() {
                 self.flag(t, i, Quantity::FieldCommand);
             }
@@ -195,60 +251,66 @@ impl Segment<'_> {
                     (TurbineDrive::Valve { p_c }, p_c, clipped)
                 }
             };
-            drives.push(MachineDrive {
+            drives[i] = MachineDrive {
                 e_f,
                 turbine,
                 d: self.d[i],
-            });
-            cmds.push((
-                e_f_cmd,
+            };
+            inputs[i] = Inputs {
+                e_f_command,
                 e_f,
                 field_clipped,
-                p_c_cmd.unwrap_or(p_c),
+                p_c_command: p_c_cmd.unwrap_or(p_c),
                 p_c,
                 p_c_clipped,
-            ));
+            };
         }
-        let motion = self.plant.derivatives_with(&el, x, &drives, dx);
+        self.plant.derivatives_into(el, x, drives, dx, motion);
         if let Some(k) = dx.iter().position(|v| !v.is_finite()) {
             let var = StateVar::ALL[k % STATES_PER_MACHINE];
             self.flag(t, k / STATES_PER_MACHINE, Quantity::State(var.name()));
         }
         if !full {
-            return None;
+            return;
         }
-        let gamma = excitation_interconnection(self.net, x, dx);
-        let samples = (0..n)
-            .map(|i| {
-                let s = MachineState::read(x, i);
-                let (e_f_command, e_f, field, p_c_command, p_c, valve_command) = cmds[i];
-                MachineSample {
-                    delta: s.delta,
-                    omega: s.omega,
-                    e_q_prime: s.e_q_prime,
-                    p_m: s.p_m,
-                    x_e: s.x_e,
-                    p_e: el[i].p_e,
-                    q_e: el[i].q_e,
-                    i_d: el[i].i_d,
-                    i_q: el[i].i_q,
-                    v_t: el[i].v_t,
-                    e_f,
-                    e_f_command,
-                    p_c,
-                    p_c_command,
-                    gamma: gamma[i],
-                    g: el[i].p_e - self.op.machines[i].p_m0,
-                    limits: LimitFlags {
-                        field,
-                        valve_position: motion[i].at_stop,
-                        valve_rate: motion[i].rate_limited,
-                        valve_command,
-                    },
-                }
-            })
-            .collect();
-        Some(Evaluated { samples })
+        excitation_interconnection_into(self.net, x, dx, network, gamma);
+        for (i, row) in samples.iter_mut().enumerate() {
+            let (s, el, u) = (MachineState::read(x, i), &el[i], &inputs[i]);
+            *row = MachineSample {
+                delta: s.delta,
+                omega: s.omega,
+                e_q_prime: s.e_q_prime,
+                p_m: s.p_m,
+                x_e: s.x_e,
+                p_e: el.p_e,
+                q_e: el.q_e,
+                i_d: el.i_d,
+                i_q: el.i_q,
+                v_t: el.v_t,
+                e_f: u.e_f,
+                e_f_command: u.e_f_command,
+                p_c: u.p_c,
+                p_c_command: u.p_c_command,
+                gamma: gamma[i],
+                g: el.p_e - self.op.machines[i].p_m0,
+                limits: LimitFlags {
+                    field: u.field_clipped,
+                    valve_position: motion[i].at_stop,
+                    valve_rate: motion[i].rate_limited,
+                    valve_command: u.p_c_clipped,
+                },
+            };
+        }
+    }
+
+    /// True when a governed valve lies beyond a stop (or is not a number) in `x`.
+    fn valve_beyond_stop(&self, x: &[f64]) -> bool {
+        self.plant.machines().iter().enumerate().any(|(i, m)| {
+            let k = i * STATES_PER_MACHINE + StateVar::Xe as usize;
+            let lim = &m.valve_limits;
+            !matches!(self.controls[i].turbine, TurbineInput::ConstantPm)
+                && x[k].clamp(lim.x_e_min, lim.x_e_max) != x[k]
+        })
     }
 
     /// Puts every governed valve that lies beyond a stop back on it; true if any moved.
@@ -282,11 +344,12 @@ impl Segment<'_> {
         if self.trace.is_none() {
             return;
         }
-        let mut dx = vec![0.0; x.len()];
-        if let Some(ev) = self.evaluate(t, x, &mut dx, true)
-            && let Some(trace) = self.trace.as_deref_mut()
-        {
-            trace.push(t, &ev.samples);
+        let mut ws = self.ws.borrow_mut();
+        let mut dx = std::mem::take(&mut ws.row_dx);
+        self.evaluate(&mut ws, t, x, &mut dx, true);
+        ws.row_dx = dx;
+        if let Some(trace) = self.trace.as_deref_mut() {
+            trace.push(t, &ws.samples);
             if let Some(coi) = trace.coi.as_mut() {
                 let (delta, omega) = self.plant.centre_of_inertia(x);
                 coi.delta_deg.push(delta.to_degrees());
@@ -296,15 +359,24 @@ impl Segment<'_> {
     }
 }
 
-impl System<f64, DVector<f64>> for &mut Segment<'_> {
-    fn system(&self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
-        self.evaluate(t, y.as_slice(), dy.as_mut_slice(), false);
+impl<D: Dim> System<f64, OVector<f64, D>> for &mut Segment<'_>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    fn system(&self, t: f64, y: &OVector<f64, D>, dy: &mut OVector<f64, D>) {
+        self.evaluate(
+            &mut self.ws.borrow_mut(),
+            t,
+            y.as_slice(),
+            dy.as_mut_slice(),
+            false,
+        );
     }
 
     /// Called at every accepted step: stop at a valve overshoot (to project) or on loss of
     /// synchronism; record otherwise.
-    fn solout(&mut self, t: f64, y: &DVector<f64>, _dy: &DVector<f64>) -> bool {
-        if self.project_valves(&mut y.as_slice().to_vec()) {
+    fn solout(&mut self, t: f64, y: &OVector<f64, D>, _dy: &OVector<f64, D>) -> bool {
+        if self.valve_beyond_stop(y.as_slice()) {
             self.valve_overshoot = true;
             return true;
         }
