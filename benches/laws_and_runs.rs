@@ -3,13 +3,15 @@
 //! - one evaluation of the excitation law (49) and of the steam-valve law (84) of the paper's
 //!   design files, gen 1, over a fixed set of states in the peer harness's ranges;
 //! - one paper case (case 2, derived law, single reading, 6 s, trace recorded and not);
-//! - the CCT of case 2's fault under the derived law (the scan and bisection of `pgdsl cct`).
+//! - the CCT of case 2's fault under the derived law (the scan and bisection of `pgdsl cct`);
+//! - a 5×5 CCT sweep of case 3 over the fault location and the loading, derived law and open
+//!   loop (`data/sweeps/case3_lambda_pm.toml` on a coarser grid), on two threads.
 //!
 //! Timings against a peer, side by side in one run: `cargo run --release --example
 //! bench_peers -- DIR` (docs/performance.md).
 
 use divan::{Bencher, black_box};
-use systems::analysis::{CctOptions, Prepared, case_cct, design, prepare, simulate_case};
+use systems::analysis::{CctOptions, Prepared, Sweep, case_cct, design, prepare, simulate_case};
 use systems::cases::{Case, ControllerKind, LineReading, paper_case};
 use systems::controllers::paper_design;
 use systems::design_file::{ControlLoop, DesignedLoop};
@@ -105,4 +107,37 @@ fn cct_case_2(bencher: Bencher) {
         )
         .expect("the CCT search runs")
     });
+}
+
+/// `data/sweeps/case3_lambda_pm.toml` on a 5×5 grid: 50 CCT searches.
+const SWEEP_5X5: &str = r#"
+name = "case3_lambda_pm_5x5"
+scenario = "../cases/case3.toml"
+metric = "cct"
+readings = ["single"]
+controllers = ["derived", "open_loop"]
+
+[x]
+parameter = "lambda"
+range = [0.05, 0.95]
+points = 5
+
+[y]
+parameter = "p_m_scale"
+range = [0.7, 1.1]
+points = 5
+
+[cct]
+tol = 1e-3
+upper = 1.0
+scan = 10
+"#;
+
+/// A 5×5 CCT sweep of case 3 (derived law and open loop), two worker threads.
+#[divan::bench(sample_count = 3)]
+fn sweep_case_3_5x5(bencher: Bencher) {
+    let source =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/sweeps/case3_lambda_pm_5x5.toml");
+    let sweep = Sweep::parse(SWEEP_5X5, &source).expect("the 5×5 sweep parses");
+    bencher.bench_local(|| sweep.run(Some(2), &|| ()).expect("the sweep runs"));
 }
