@@ -17,8 +17,9 @@ pub struct Saturation {
 }
 
 /// The largest whole exponent evaluated by repeated multiplication (`powi`); beyond it, and
-/// for a fractional exponent (the paper's (97): 8.727, 10.878), `exp(n ln|E|)`, which is
-/// cheaper than `powf` and as accurate for `E'_q` of order one.
+/// for a fractional exponent (the paper's (97): 8.727, 10.878), `exp(n ln|E|)`, within 1e-14
+/// of `powf` for `E'_q` of order one (measured: about the cost of glibc's `powf`, see
+/// docs/performance.md).
 const MAX_POWI: f64 = 64.0;
 
 /// `|e|^p`: `powi` when `integral`, `exp(p ln|e|)` otherwise (`0^p = 0` for `p > 0`).
