@@ -1,10 +1,14 @@
 //! The pipeline, top to bottom:
-//! parse → check → lower to symbolic IR → synthesize → share → emit.
+//! parse → check → lower to symbolic IR → synthesize → partially evaluate →
+//! share → emit.
 //!
 //! Simplification is not a pass of its own: the arena's constructors keep
-//! every expression canonical as it is built. Sharing inside n-ary sums and
-//! products (`share`) runs per emitted function, and common subexpressions
-//! are bound by use counts when the emitter prints (`emit::cse`).
+//! every expression canonical as it is built. Partial evaluation (`partial`)
+//! splits every law into parameter-only coefficients, evaluated once by the
+//! generated `new`, and a state part; the readable law stays beside it.
+//! Sharing inside n-ary sums and products (`share`) runs per emitted
+//! function, and common subexpressions are bound by use counts when the
+//! emitter prints (`emit::cse`).
 
 use proc_macro2::TokenStream;
 use quote::quote_spanned;
@@ -38,17 +42,29 @@ pub fn compile(system: System) -> syn::Result<(Shape, Emitted)> {
     }
     let shape = Shape::of_model(&model, &ir, &synthesis);
     let mut functions = emit::functions(&shape, &ir, &synthesis);
-    // The budget once more on all functions, before sharing and printing
-    // spend time on them.
-    let estimate = functions.iter().map(|f| f.estimated_ops(&ir.arena)).sum();
+    // The budget once more on the derived functions, before partial
+    // evaluation, sharing and printing spend time on them.
+    let estimate = functions
+        .iter()
+        .filter(|f| f.is_derived())
+        .map(|f| f.estimated_ops(&ir.arena))
+        .sum();
     model.budget.check_estimate(estimate)?;
+    let varying = emit::varying(&ir, &synthesis);
+    let split = emit::with_state_parts(&shape, &mut ir.arena, &varying, &mut functions);
+    if ir.arena.overflowed() {
+        return Err(syn::Error::new(
+            model.name.span(),
+            "partial evaluation overflowed exact 128-bit rational arithmetic; please report this model",
+        ));
+    }
     // Sharing runs per function: a pair is worth a node only if it occurs
     // twice in the code that one function executes.
     for f in &mut functions {
         let (roots, renamed) = share::share(&mut ir.arena, &f.roots);
         f.reroot(roots, &renamed);
     }
-    let emitted = emit::emit(&shape, &ir, &synthesis, &functions);
+    let emitted = emit::emit(&shape, &ir, &synthesis, &split.coefficients, &functions);
     if emitted.total_ops() > model.budget.ops {
         return Err(model.budget.over(emitted.total_ops()));
     }

@@ -13,6 +13,7 @@ mod fallback;
 mod kw;
 mod lower;
 mod parse;
+mod partial;
 mod share;
 mod sym;
 mod synth;

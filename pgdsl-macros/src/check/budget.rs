@@ -4,17 +4,18 @@
 //! Backstepping differentiates each virtual control once more per level,
 //! so a chain whose nonlinearity survives the recursion grows by a roughly
 //! constant factor per level (README, "Growth"): a sin-type bound at r = 5
-//! emits 34,608 operations, at r = 8 several hundred thousand after minutes
-//! of expansion. The default admits every shipped model (the largest,
-//! `ChainR4`, emits 29,093) and the pinned growth tables with room to
-//! spare, and refuses the runaway cases while they are still cheap to stop.
+//! emits 46,192 operations (both forms of every law and the coefficient
+//! evaluation, `crate::partial`), at r = 8 several hundred thousand after
+//! minutes of expansion. The default admits every shipped model (the
+//! largest, `ChainR4`, emits 46,200) and the pinned growth tables with room
+//! to spare, and refuses the runaway cases while they are still cheap to stop.
 //! A declaration that means it raises the budget with `budget = N;`.
 
 use proc_macro2::Span;
 use syn::Ident;
 
-/// Operations admitted when the declaration says nothing: a little under
-/// three times the largest pinned expansion (sin-type bound, r = 5).
+/// Operations admitted when the declaration says nothing: a little over
+/// twice the largest pinned expansion (sin-type bound, r = 5).
 pub const DEFAULT_OPS: usize = 100_000;
 
 /// The budget is checked twice: on the operations of each function's

@@ -46,6 +46,9 @@ pub struct Printer<'a> {
     names: Names,
     bound: HashMap<Id, Ident>,
     ops: usize,
+    /// Appended to the names of the φ helpers called: `_readable` in a
+    /// readable law, which calls the readable helpers.
+    calls: &'static str,
 }
 
 /// A printed function body: `let` statements, then the root expressions.
@@ -62,6 +65,7 @@ impl<'a> Printer<'a> {
         rank: &'a HashMap<Sym, u8>,
         named: &'a HashMap<Id, String>,
         names: Names,
+        calls: &'static str,
     ) -> Self {
         Printer {
             arena,
@@ -71,6 +75,7 @@ impl<'a> Printer<'a> {
             names,
             bound: HashMap::new(),
             ops: 0,
+            calls,
         }
     }
 
@@ -193,9 +198,9 @@ impl<'a> Printer<'a> {
             }
             Node::Call(Callee::Phi(k), a) => {
                 let method = if k == 0 {
-                    format_ident!("phi")
+                    format_ident!("phi{}", self.calls)
                 } else {
-                    format_ident!("phi_d{}", k)
+                    format_ident!("phi_d{}{}", k, self.calls)
                 };
                 let a = self.expr_at(a, Prec::Sum);
                 (quote! { self.#method(#a) }, Prec::Atom)
@@ -252,8 +257,15 @@ impl<'a> Printer<'a> {
             let (c, fs) = &parts[i];
             let is_mul = matches!(self.arena.node(ts[i]), Node::Mul(_)) && !self.bound.contains_key(&ts[i]);
             if is_mul {
-                // The product node is printed here, not through `expr`.
+                // The product node is printed here, not through `expr`; a
+                // coefficient ±1 is the sign of the term, not a multiplication.
                 self.ops += cse::ops(self.arena.node(ts[i]));
+                if let Node::Mul(fs) = self.arena.node(ts[i])
+                    && c.abs().is_one()
+                    && matches!(self.arena.node(fs[0]), Node::Num(_))
+                {
+                    self.ops -= 1;
+                }
             }
             let (neg, tokens) = if is_mul || fs.is_empty() {
                 let (t, _) = self.product(c.abs(), fs);

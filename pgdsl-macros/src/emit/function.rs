@@ -10,7 +10,7 @@ use quote::{format_ident, quote, quote_spanned};
 use super::body::{Printer, reachable_syms};
 use super::names::Names;
 use super::shape::Shape;
-use super::signatures::{Kind, Receiver, Ret, Signature};
+use super::signatures::{Kind, Receiver, Ret, Signature, Variant};
 use super::{Ctx, Function, Source, at, lit, respan};
 use crate::sym::Sym;
 
@@ -24,6 +24,9 @@ struct Args {
     inter_arg: Ident,
     v0: Ident,
     params: Ident,
+    gains: Ident,
+    /// The weighting constants, arguments of `evaluate_coefficients`.
+    fields: Vec<(&'static str, Ident)>,
 }
 
 /// Which arguments a body reads.
@@ -36,6 +39,9 @@ struct Used {
     inter_arg: bool,
     v0: bool,
     params: bool,
+    gains: bool,
+    /// The weighting constants read (`phi_p`, …), for `Receiver::Design`.
+    fields: BTreeSet<&'static str>,
 }
 
 impl Used {
@@ -50,7 +56,11 @@ impl Used {
                 Source::InterconnectionArg => u.inter_arg = true,
                 Source::V0Arg => u.v0 = true,
                 Source::Param(_) => u.params = true,
-                Source::Gain(..) | Source::Field(_) | Source::Const(_) => {}
+                Source::Gain(..) => u.gains = true,
+                Source::Field(f) => {
+                    u.fields.insert(f);
+                }
+                Source::Const(_) | Source::Coefficient(_) => {}
             }
         }
         u
@@ -92,6 +102,17 @@ fn header(shape: &Shape, sig: &Signature, args: &Args, used: &Used, long: bool) 
             let p = underscore(used.params, &args.params);
             quote! { (#p: &#ty) }
         }
+        Receiver::Design => {
+            let ty = format_ident!("{}Params", shape.name);
+            let p = underscore(used.params, &args.params);
+            let g = underscore(used.gains, &args.gains);
+            let (kappa, r) = (lit(shape.kappa()), lit(shape.r()));
+            let fields = args.fields.iter().map(|(f, id)| {
+                let id = underscore(used.fields.contains(f), id);
+                quote! { , #id: f64 }
+            });
+            quote! { (#p: &#ty, #g: &::pgdsl::Gains<#kappa, #r> #(#fields)*) }
+        }
     };
     let ret = match sig.ret {
         Ret::Scalar => quote! { f64 },
@@ -102,6 +123,10 @@ fn header(shape: &Shape, sig: &Signature, args: &Args, used: &Used, long: bool) 
         Ret::Matrix(k) => {
             let k = lit(k);
             quote! { [[f64; #k]; #k] }
+        }
+        Ret::Coefficients => {
+            let ty = format_ident!("{}Coefficients", shape.name);
+            quote! { #ty }
         }
     };
     let name = &sig.name;
@@ -118,6 +143,15 @@ fn header(shape: &Shape, sig: &Signature, args: &Args, used: &Used, long: bool) 
     }
 }
 
+/// The weighting constants of the model struct, by field name: the
+/// arguments of `evaluate_coefficients`.
+pub(super) fn weighting_fields(shape: &Shape) -> Vec<&'static str> {
+    match shape.weighting {
+        crate::ast::WeightingKind::Linear => vec!["phi_p"],
+        crate::ast::WeightingKind::Sin => vec!["phi_l", "phi_k", "lambda_max"],
+    }
+}
+
 /// The header of `sig` with an `unreachable!()` body.
 pub(super) fn stub(shape: &Shape, sig: &Signature) -> TokenStream {
     let args = Args {
@@ -128,6 +162,11 @@ pub(super) fn stub(shape: &Shape, sig: &Signature) -> TokenStream {
         inter_arg: format_ident!("interconnection"),
         v0: format_ident!("v0"),
         params: format_ident!("params"),
+        gains: format_ident!("gains"),
+        fields: weighting_fields(shape)
+            .into_iter()
+            .map(|f| (f, format_ident!("{}", f)))
+            .collect(),
     };
     let head = header(shape, sig, &args, &Used::default(), false);
     respan(quote! { #head { unreachable!() } }, at(sig.span))
@@ -146,10 +185,15 @@ impl Ctx<'_> {
         pre.extend(self.bind_states(&used, &args, &mut names, &mut locals));
         pre.extend(self.bind_params(&used, sig.receiver, &mut names, &mut locals));
         pre.extend(self.bind_interconnections(&used, &args, &mut names, &mut locals));
-        pre.extend(self.bind_design(&used, &args, &mut names, &mut locals));
+        pre.extend(self.bind_design(&used, sig.receiver, &args, &mut names, &mut locals));
+        pre.extend(self.bind_coefficients(&used, &mut names, &mut locals));
 
         let rank = self.rank();
-        let body = Printer::new(arena, &locals, &rank, &f.named, names).body(&f.roots);
+        let calls = match sig.variant {
+            Variant::Readable => "_readable",
+            _ => "",
+        };
+        let body = Printer::new(arena, &locals, &rank, &f.named, names, calls).body(&f.roots);
         let span = at(sig.span);
         let value = self.value(sig, body.roots);
         let head = header(
@@ -185,6 +229,11 @@ impl Ctx<'_> {
             _ => roots.into_iter().map(|r| respan(r, span)).collect(),
         };
         match sig.ret {
+            Ret::Coefficients => {
+                let ty = format_ident!("{}Coefficients", self.shape.name);
+                let fields = self.coefficients.iter().map(|c| format_ident!("{}", c.name));
+                quote_spanned! {span=> #ty { #(#fields: #roots),* } }
+            }
             Ret::Scalar => quote_spanned! {span=> #(#roots)* },
             Ret::Array(_) => quote_spanned! {span=> [#(#roots),*] },
             Ret::Matrix(k) => {
@@ -220,6 +269,14 @@ impl Ctx<'_> {
             inter_arg,
             v0,
             params: format_ident!("params"),
+            gains: format_ident!("gains"),
+            fields: weighting_fields(self.shape)
+                .into_iter()
+                .map(|f| {
+                    let id = fresh_if(names, receiver == Receiver::Design, f);
+                    (f, id)
+                })
+                .collect(),
         }
     }
 
@@ -273,7 +330,7 @@ impl Ctx<'_> {
         }
         let rest = (fields.len() < all.len()).then(|| quote! { , .. });
         let src = match receiver {
-            Receiver::Params => quote! { *params },
+            Receiver::Params | Receiver::Design => quote! { *params },
             _ => quote! { self.params },
         };
         let ty = &self.params_ty;
@@ -314,11 +371,16 @@ impl Ctx<'_> {
     fn bind_design(
         &self,
         used: &BTreeSet<Sym>,
+        receiver: Receiver,
         args: &Args,
         names: &mut Names,
         locals: &mut HashMap<Sym, Ident>,
     ) -> Vec<TokenStream> {
         let arena = &self.ir.arena;
+        let gains = match receiver {
+            Receiver::Design => quote! { gains },
+            _ => quote! { self.gains },
+        };
         let mut pre = Vec::new();
         for &s in used {
             let local = match self.sources.get(&s).copied() {
@@ -326,19 +388,26 @@ impl Ctx<'_> {
                     let local = names.fresh(arena.sym_name(s));
                     let f = format_ident!("{}", field);
                     let access = match idx {
-                        None => quote! { self.gains.#f },
+                        None => quote! { #gains.#f },
                         Some((i, None)) => {
                             let i = lit(i);
-                            quote! { self.gains.#f[#i] }
+                            quote! { #gains.#f[#i] }
                         }
                         Some((i, Some(j))) => {
                             let (i, j) = (lit(i), lit(j));
-                            quote! { self.gains.#f[#i][#j] }
+                            quote! { #gains.#f[#i][#j] }
                         }
                     };
                     pre.push(quote! { let #local = #access; });
                     local
                 }
+                // `evaluate_coefficients` has the weighting constants as arguments.
+                Some(Source::Field(field)) if receiver == Receiver::Design => args
+                    .fields
+                    .iter()
+                    .find(|(f, _)| *f == field)
+                    .map(|(_, id)| id.clone())
+                    .expect("a weighting constant of the model"),
                 Some(Source::Field(field)) => {
                     let local = names.fresh(field);
                     let f = format_ident!("{}", field);
@@ -357,12 +426,43 @@ impl Ctx<'_> {
                 Some(Source::Disturbance) => args.dist.clone(),
                 Some(Source::InterconnectionArg) => args.inter_arg.clone(),
                 Some(Source::V0Arg) => args.v0.clone(),
-                Some(Source::State(_) | Source::Param(_) | Source::Interconnection(_)) => continue,
+                Some(
+                    Source::State(_) | Source::Param(_) | Source::Interconnection(_) | Source::Coefficient(_),
+                ) => continue,
                 None => panic!("symbol `{}` has no source", arena.sym_name(s)),
             };
             locals.insert(s, local);
         }
         pre
+    }
+
+    /// `let ModelCoefficients { v_f_delta, .. } = self.coefficients;`
+    fn bind_coefficients(
+        &self,
+        used: &BTreeSet<Sym>,
+        names: &mut Names,
+        locals: &mut HashMap<Sym, Ident>,
+    ) -> Option<TokenStream> {
+        let mut fields = Vec::new();
+        for &s in used {
+            let Some(Source::Coefficient(i)) = self.sources.get(&s).copied() else {
+                continue;
+            };
+            let field = format_ident!("{}", self.coefficients[i].name);
+            let local = names.fresh(&self.coefficients[i].name);
+            fields.push(if local == field {
+                quote! { #field }
+            } else {
+                quote! { #field: #local }
+            });
+            locals.insert(s, local);
+        }
+        if fields.is_empty() {
+            return None;
+        }
+        let rest = (fields.len() < self.coefficients.len()).then(|| quote! { , .. });
+        let ty = format_ident!("{}Coefficients", self.shape.name);
+        Some(quote! { let #ty { #(#fields),* #rest } = self.coefficients; })
     }
 
     /// Display rank of a symbol in products: parameters, then design
@@ -373,7 +473,7 @@ impl Ctx<'_> {
             .map(|(&s, src)| {
                 let r = match src {
                     Source::Param(_) => 0,
-                    Source::Gain(..) | Source::Field(_) | Source::Const(_) => 1,
+                    Source::Gain(..) | Source::Field(_) | Source::Const(_) | Source::Coefficient(_) => 1,
                     _ => 2,
                 };
                 (s, r)

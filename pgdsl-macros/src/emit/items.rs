@@ -10,8 +10,14 @@ use super::{at, lit, respan};
 use crate::ast::{TermKind, WeightingKind};
 
 /// Every item of a model with these functions (`fns`, already printed).
-pub(super) fn items(shape: &Shape, fns: &[TokenStream], ops: usize) -> TokenStream {
-    let structs = super::structs::structs(shape);
+/// `coefficients` are the fields of the coefficient struct, `(name, doc)`.
+pub(super) fn items(
+    shape: &Shape,
+    fns: &[TokenStream],
+    ops: usize,
+    coefficients: &[(String, String)],
+) -> TokenStream {
+    let structs = super::structs::structs(shape, coefficients);
     let inherent = inherent_impl(shape, fns, ops);
     let traits = super::traits::trait_impls(shape);
     quote! { #structs #inherent #traits }
@@ -152,7 +158,8 @@ fn design_glue(shape: &Shape) -> TokenStream {
                 ::pgdsl::__private::check_chain_gains(&Self::INFO, &Self::chain_gains(&params))?;
                 let gains = ::pgdsl::__private::gains(&Self::INFO, design, solution, sum_rho)?;
                 #weighting_ctor
-                Ok(Self { params, gains, #weighting_init })
+                let coefficients = Self::evaluate_coefficients(&params, &gains, #weighting_init);
+                Ok(Self { params, gains, #weighting_init, coefficients })
             }
 
             /// The weighting function φ of this subsystem.

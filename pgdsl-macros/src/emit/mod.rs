@@ -31,10 +31,11 @@ use proc_macro2::{Group, Literal, Span, TokenStream, TokenTree};
 use quote::format_ident;
 
 use crate::lower::Ir;
+use crate::partial::{self, Coefficient, Split};
 use crate::sym::{Id, Sym};
 use crate::synth::{PhiSyms, Synthesis};
 pub use shape::Shape;
-use signatures::Signature;
+use signatures::{Kind, Signature, Variant};
 
 /// Where an emitted function gets a symbol's value from.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -54,6 +55,8 @@ enum Source {
     V0Arg,
     /// A number computed at expansion time (`synth::Constant`, by index).
     Const(usize),
+    /// A field of the coefficient struct (`partial::Coefficient`, by index).
+    Coefficient(usize),
 }
 
 /// The text of `///` doc attributes, joined.
@@ -120,8 +123,15 @@ impl Function {
         arena.distinct_ops(&self.roots)
     }
 
-    /// The function after sharing (`crate::share`): its new roots, the names
-    /// carried from the old nodes to the new.
+    /// Whether the function is the law as the recursion derives it (or not a
+    /// law): what the expansion budget counts.
+    pub fn is_derived(&self) -> bool {
+        self.sig.variant != Variant::StatePart
+    }
+
+    /// The function after sharing (`crate::share`) or partial evaluation
+    /// (`crate::partial`): its new roots, the names carried from the old
+    /// nodes to the new.
     pub fn reroot(&mut self, roots: Vec<Id>, renamed: &HashMap<Id, Id>) {
         self.roots = roots;
         self.named = self
@@ -132,7 +142,9 @@ impl Function {
     }
 }
 
-/// The functions of the model, each with its expressions.
+/// The functions of the model, each with its expressions: a state part
+/// starts as its readable law (`with_state_parts` splits it), the
+/// coefficient evaluation without any.
 pub fn functions(shape: &Shape, ir: &Ir, syn: &Synthesis) -> Vec<Function> {
     let states: Vec<String> = shape.states().map(|s| s.to_string()).collect();
     let inters: Vec<String> = shape.interconnections.iter().map(|s| s.to_string()).collect();
@@ -150,6 +162,90 @@ pub fn functions(shape: &Shape, ir: &Ir, syn: &Synthesis) -> Vec<Function> {
         .collect()
 }
 
+/// The symbols that change from call to call: states, input,
+/// interconnections, disturbance, and the helpers' arguments. Everything
+/// else is fixed once a controller is built.
+pub fn varying(ir: &Ir, syn: &Synthesis) -> std::collections::BTreeSet<Sym> {
+    sources(ir, syn)
+        .into_iter()
+        .filter(|(_, src)| {
+            matches!(
+                src,
+                Source::State(_)
+                    | Source::Input
+                    | Source::Disturbance
+                    | Source::Interconnection(_)
+                    | Source::InterconnectionArg
+                    | Source::V0Arg
+            )
+        })
+        .map(|(s, _)| s)
+        .collect()
+}
+
+/// Splits the state parts (`crate::partial`) and gives the coefficient
+/// evaluation its expressions: the coefficients' values, named by their fields.
+pub fn with_state_parts(
+    shape: &Shape,
+    arena: &mut crate::sym::Arena,
+    varying: &std::collections::BTreeSet<Sym>,
+    functions: &mut [Function],
+) -> Split {
+    let states: Vec<String> = shape.states().map(|s| s.to_string()).collect();
+    let parts: Vec<usize> = (0..functions.len())
+        .filter(|&i| functions[i].sig.variant == Variant::StatePart)
+        .collect();
+    let names: Vec<String> = parts.iter().map(|&i| functions[i].sig.name.to_string()).collect();
+    let laws: Vec<partial::Law> = parts
+        .iter()
+        .zip(&names)
+        .map(|(&i, name)| {
+            let f = &functions[i];
+            partial::Law {
+                function: name,
+                roots: &f.roots,
+                root_names: root_names(shape, f, &states),
+                named: &f.named,
+            }
+        })
+        .collect();
+    let split = partial::evaluate(arena, varying, &laws);
+    for (&i, part) in parts.iter().zip(&split.laws) {
+        functions[i].reroot(part.roots.clone(), &part.renamed);
+    }
+    for f in functions.iter_mut().filter(|f| f.sig.kind == Kind::Coefficients) {
+        f.roots = split.coefficients.iter().map(|c| c.value).collect();
+        f.named = split
+            .coefficients
+            .iter()
+            .map(|c| (c.value, c.name.clone()))
+            .collect();
+    }
+    split
+}
+
+/// What a law's roots are called in the names of their coefficients: the
+/// recursion's name of the node, else one from the function (`v_f`,
+/// `omega_dot`, `dw_ddelta`).
+fn root_names(shape: &Shape, f: &Function, states: &[String]) -> Vec<String> {
+    let default = |k: usize| -> String {
+        match f.sig.kind {
+            Kind::Control => shape.input.to_string(),
+            Kind::Storage => "w".into(),
+            Kind::StorageGradient => format!("dw_d{}", states[k]),
+            Kind::Dissipation => "dissipation".into(),
+            Kind::Dynamics => format!("{}_dot", states[k]),
+            Kind::GradXiStar(m) => format!("dxi_star_{m}_d{}", states[k]),
+            _ => f.sig.name.to_string(),
+        }
+    };
+    f.roots
+        .iter()
+        .enumerate()
+        .map(|(k, r)| f.named.get(r).cloned().unwrap_or_else(|| default(k)))
+        .collect()
+}
+
 pub struct Emitted {
     pub items: TokenStream,
     /// Emitted arithmetic operations, per function.
@@ -164,14 +260,25 @@ impl Emitted {
 }
 
 /// The items of the model: its functions printed, in the item templates.
-pub fn emit(shape: &Shape, ir: &Ir, syn: &Synthesis, functions: &[Function]) -> Emitted {
+pub fn emit(
+    shape: &Shape,
+    ir: &Ir,
+    syn: &Synthesis,
+    coefficients: &[Coefficient],
+    functions: &[Function],
+) -> Emitted {
+    let mut sources = sources(ir, syn);
+    for (i, c) in coefficients.iter().enumerate() {
+        sources.insert(c.sym, Source::Coefficient(i));
+    }
     let ctx = Ctx {
         shape,
         ir,
         syn,
-        sources: sources(ir, syn),
+        sources,
         user_names: user_names(shape),
         params_ty: format_ident!("{}Params", shape.name),
+        coefficients,
     };
     let mut fns = Vec::new();
     let mut ops = Vec::new();
@@ -181,8 +288,12 @@ pub fn emit(shape: &Shape, ir: &Ir, syn: &Synthesis, functions: &[Function]) -> 
         ops.push((f.sig.name.to_string(), count));
     }
     let total = ops.iter().map(|(_, c)| c).sum();
+    let fields: Vec<(String, String)> = coefficients
+        .iter()
+        .map(|c| (c.name.clone(), c.doc.clone()))
+        .collect();
     Emitted {
-        items: items::items(shape, &fns, total),
+        items: items::items(shape, &fns, total, &fields),
         ops,
     }
 }
@@ -194,7 +305,7 @@ pub fn fallback(shape: &Shape) -> TokenStream {
         .iter()
         .map(|sig| function::stub(shape, sig))
         .collect();
-    items::items(shape, &fns, 0)
+    items::items(shape, &fns, 0, &[])
 }
 
 /// What the function bodies read: the shape, the IR, the synthesis, and
@@ -206,6 +317,7 @@ struct Ctx<'a> {
     sources: HashMap<Sym, Source>,
     user_names: Vec<String>,
     params_ty: proc_macro2::Ident,
+    coefficients: &'a [Coefficient],
 }
 
 /// Every symbol of the IR and the synthesis, by where its value comes from.

@@ -29,6 +29,20 @@ pub enum Kind {
     Dynamics,
     /// φ^(k).
     Phi(u8),
+    /// The parameter-only coefficients of the laws (`crate::partial`).
+    Coefficients,
+}
+
+/// Which form of a law a function is.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Variant {
+    /// Not a law of the state: the plant's structure, the coefficients.
+    Plain,
+    /// The law as the recursion derives it (`<name>_readable`).
+    Readable,
+    /// The law split by `crate::partial`: the state part, reading the
+    /// coefficients (the name the runtime calls).
+    StatePart,
 }
 
 /// How a function receives its data.
@@ -44,6 +58,9 @@ pub enum Receiver {
     Weighting,
     /// `params: &Params` (an associated function)
     Params,
+    /// `params: &Params, gains: &Gains, <weighting constants>`: what `new`
+    /// has before the controller exists.
+    Design,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -53,10 +70,13 @@ pub enum Ret {
     Array(usize),
     /// `[[f64; k]; k]`
     Matrix(usize),
+    /// The model's coefficient struct.
+    Coefficients,
 }
 
 pub struct Signature {
     pub kind: Kind,
+    pub variant: Variant,
     pub name: Ident,
     pub docs: Vec<String>,
     pub receiver: Receiver,
@@ -65,12 +85,85 @@ pub struct Signature {
     pub span: Span,
 }
 
-/// The functions of a model with this shape, in emission order.
+/// The functions of a model with this shape, in emission order: the
+/// plant's structure, the coefficient evaluation, then each law as the
+/// state part (the name the runtime calls) followed by its readable form.
 pub fn signatures(shape: &Shape) -> Vec<Signature> {
-    let (kappa, r, n) = (shape.kappa(), shape.r(), shape.n());
     let mut v = plant_functions(shape);
+    v.push(coefficients(shape));
+    for law in laws(shape) {
+        let readable = Signature {
+            kind: law.kind,
+            variant: Variant::Readable,
+            name: format_ident!("{}_readable", law.name),
+            docs: readable_docs(&law),
+            receiver: law.receiver,
+            ret: law.ret,
+            span: law.span,
+        };
+        let mut state = law;
+        state.variant = Variant::StatePart;
+        state.docs.extend(state_part_docs(shape, &state));
+        v.push(state);
+        v.push(readable);
+    }
+    v
+}
+
+/// `evaluate_coefficients`, called by `new`.
+fn coefficients(shape: &Shape) -> Signature {
+    Signature {
+        kind: Kind::Coefficients,
+        variant: Variant::Plain,
+        name: format_ident!("evaluate_coefficients"),
+        docs: vec![
+            format!(
+                "The parameter-only coefficients of the laws, [`{}Coefficients`]: every",
+                shape.name
+            ),
+            "subexpression of the readable forms that depends on parameters and design values".into(),
+            "only, gathered per monomial; evaluated once, by [`Self::new`].".into(),
+        ],
+        receiver: Receiver::Design,
+        ret: Ret::Coefficients,
+        span: shape.name.span(),
+    }
+}
+
+fn state_part_docs(shape: &Shape, sig: &Signature) -> Vec<String> {
+    vec![
+        String::new(),
+        format!(
+            "Evaluated with the coefficients of [`{}Coefficients`], computed once by [`Self::new`];",
+            shape.name
+        ),
+        format!(
+            "[`Self::{}_readable`] is the same law as the recursion writes it.",
+            sig.name
+        ),
+    ]
+}
+
+fn readable_docs(law: &Signature) -> Vec<String> {
+    let mut docs = law.docs.clone();
+    docs.extend([
+        String::new(),
+        format!(
+            "The readable form of [`Self::{}`]: every parameter-only subexpression is",
+            law.name
+        ),
+        "recomputed on each call. The reference the partially evaluated form is tested against.".into(),
+    ]);
+    docs
+}
+
+/// The laws of the state, each emitted twice (see [`Variant`]).
+fn laws(shape: &Shape) -> Vec<Signature> {
+    let (kappa, r, n) = (shape.kappa(), shape.r(), shape.n());
+    let mut v = Vec::new();
     for m in 1..=r {
         v.push(Signature {
+            variant: Variant::Plain,
             kind: Kind::XiStar(m),
             name: format_ident!("xi_star_{}", m),
             docs: virtual_control_docs(shape, m),
@@ -79,6 +172,7 @@ pub fn signatures(shape: &Shape) -> Vec<Signature> {
             span: shape.chain[m - 1].span(),
         });
         v.push(Signature {
+            variant: Variant::Plain,
             kind: Kind::GradXiStar(m),
             name: format_ident!("grad_xi_star_{}", m),
             docs: gradient_docs(shape, m),
@@ -88,6 +182,7 @@ pub fn signatures(shape: &Shape) -> Vec<Signature> {
         });
     }
     v.push(Signature {
+        variant: Variant::Plain,
         kind: Kind::Control,
         name: format_ident!("control"),
         docs: control_docs(shape),
@@ -97,6 +192,7 @@ pub fn signatures(shape: &Shape) -> Vec<Signature> {
     });
     v.extend(certificate_functions(shape, n));
     v.push(Signature {
+        variant: Variant::Plain,
         kind: Kind::Dynamics,
         name: format_ident!("dynamics"),
         docs: dynamics_docs(shape),
@@ -117,6 +213,7 @@ fn plant_functions(shape: &Shape) -> Vec<Signature> {
     let span = shape.name.span();
     vec![
         Signature {
+            variant: Variant::Plain,
             kind: Kind::AMatrix,
             name: format_ident!("a_matrix"),
             docs: vec![format!("`A` of the z-block `z' = A z + B [ξ₁ + Δ₀ + k₀ d]` ({z_block}).")],
@@ -125,6 +222,7 @@ fn plant_functions(shape: &Shape) -> Vec<Signature> {
             span,
         },
         Signature {
+            variant: Variant::Plain,
             kind: Kind::BVector,
             name: format_ident!("b_vector"),
             docs: vec![format!("`B` of the z-block `z' = A z + B [ξ₁ + Δ₀ + k₀ d]` ({z_block}).")],
@@ -133,6 +231,7 @@ fn plant_functions(shape: &Shape) -> Vec<Signature> {
             span,
         },
         Signature {
+            variant: Variant::Plain,
             kind: Kind::ChainGains,
             name: format_ident!("chain_gains"),
             docs: vec!["The chain gains `b_m` of `ξ_m' = f_m + b_m ξ_{m+1} + Δ_m + h_m d`, m = 1…r; the design needs them nonzero.".into()],
@@ -141,6 +240,7 @@ fn plant_functions(shape: &Shape) -> Vec<Signature> {
             span,
         },
         Signature {
+            variant: Variant::Plain,
             kind: Kind::OutputRow,
             name: format_ident!("output_row"),
             docs: vec![format!(
@@ -214,6 +314,7 @@ fn certificate_functions(shape: &Shape, n: usize) -> Vec<Signature> {
     let span = shape.name.span();
     vec![
         Signature {
+            variant: Variant::Plain,
             kind: Kind::Storage,
             name: format_ident!("storage"),
             docs: vec![format!(
@@ -225,6 +326,7 @@ fn certificate_functions(shape: &Shape, n: usize) -> Vec<Signature> {
             span,
         },
         Signature {
+            variant: Variant::Plain,
             kind: Kind::StorageGradient,
             name: format_ident!("storage_gradient"),
             docs: vec!["∂W/∂x of [`Self::storage`].".into()],
@@ -233,6 +335,7 @@ fn certificate_functions(shape: &Shape, n: usize) -> Vec<Signature> {
             span,
         },
         Signature {
+            variant: Variant::Plain,
             kind: Kind::Dissipation,
             name: format_ident!("dissipation_bound"),
             docs: vec![
@@ -300,6 +403,7 @@ fn phi_helper(shape: &Shape, k: u8) -> Signature {
         ),
     };
     Signature {
+        variant: Variant::Plain,
         kind: Kind::Phi(k),
         name,
         docs,
@@ -323,6 +427,7 @@ pub fn roots(kind: Kind, ir: &Ir, syn: &Synthesis) -> Vec<Id> {
         Kind::StorageGradient => syn.storage_grad.clone(),
         Kind::Dissipation => vec![syn.dissipation],
         Kind::Dynamics => ir.rhs.clone(),
+        Kind::Coefficients => Vec::new(),
         Kind::Phi(k) => {
             let (_, e) = syn
                 .phi_helpers

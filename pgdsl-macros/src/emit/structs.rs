@@ -11,12 +11,40 @@ use super::shape::Shape;
 use super::{at, lit, respan};
 use crate::ast::{TermKind, WeightingKind};
 
-/// The model struct, its parameter struct and its bound-coefficient struct.
-pub(super) fn structs(shape: &Shape) -> TokenStream {
+/// The model struct, its parameter struct, its bound-coefficient struct
+/// and the struct of its laws' coefficients (`(name, doc)` per field).
+pub(super) fn structs(shape: &Shape, coefficients: &[(String, String)]) -> TokenStream {
     let model = model_struct(shape);
     let params = params_struct(shape);
     let bounds = bounds_struct(shape);
-    quote! { #model #params #bounds }
+    let laws = coefficients_struct(shape, coefficients);
+    quote! { #model #params #bounds #laws }
+}
+
+/// `pub struct ModelCoefficients { /// doc \n pub v_f_delta: f64, … }`.
+fn coefficients_struct(shape: &Shape, coefficients: &[(String, String)]) -> TokenStream {
+    let span = at(shape.name.span());
+    let (name, vis) = (&shape.name, &shape.vis);
+    let ty = format_ident!("{}Coefficients", name);
+    let doc = format!(
+        " The parameter-only coefficients of the laws of [`{name}`], evaluated once by [`{name}::new`]"
+    );
+    let doc2 =
+        format!(" ([`{name}::evaluate_coefficients`]); the laws' state parts read them on every call.");
+    let fields = coefficients.iter().map(|(field, d)| {
+        let id = format_ident!("{}", field);
+        let d = format!(" {d}");
+        quote! { #[doc = #d] pub #id: f64, }
+    });
+    respan(
+        quote! {
+            #[doc = #doc]
+            #[doc = #doc2]
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            #vis struct #ty { #(#fields)* }
+        },
+        span,
+    )
 }
 
 fn model_struct(shape: &Shape) -> TokenStream {
@@ -38,6 +66,7 @@ fn model_struct(shape: &Shape) -> TokenStream {
         shape.n_d
     );
     let fields = weighting_fields(shape);
+    let coefficients_ty = format_ident!("{}Coefficients", name);
     let user_docs = &shape.attrs;
     let generated = respan(
         quote! {
@@ -50,6 +79,10 @@ fn model_struct(shape: &Shape) -> TokenStream {
                 /// Riccati solution, `Q`, the design constants and Σρ.
                 pub gains: ::pgdsl::Gains<#kappa, #r>,
                 #fields
+                /// The laws' parameter-only coefficients, evaluated by `new` from the
+                /// fields above: a controller whose parameters or gains change is rebuilt
+                /// with `new`.
+                pub coefficients: #coefficients_ty,
             }
         },
         span,

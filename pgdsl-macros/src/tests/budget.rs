@@ -63,7 +63,7 @@ fn the_estimate_bounds_the_emitted_count() {
 fn every_shipped_model_is_within_the_default_budget() {
     for (name, tokens) in model_invocations() {
         let (_, ops) = estimate_and_ops(tokens);
-        assert!(ops * 3 < DEFAULT_OPS, "{name}: {ops} operations");
+        assert!(ops * 2 < DEFAULT_OPS, "{name}: {ops} operations");
     }
 }
 

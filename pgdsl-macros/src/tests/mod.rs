@@ -120,7 +120,7 @@ pub fn growth_variant(r: usize, nonlinear_chain: bool, sin_bound: bool) -> Token
 }
 
 /// (emitted ops over all functions, ops in `control`, expansion time) for r = 1..=max_r.
-fn growth_table(max_r: usize, nonlinear_chain: bool, sin_bound: bool) -> Vec<(usize, usize, f64)> {
+fn growth_table(max_r: usize, nonlinear_chain: bool, sin_bound: bool) -> Vec<Row> {
     (1..=max_r)
         .map(|r| {
             let start = std::time::Instant::now();
@@ -129,27 +129,36 @@ fn growth_table(max_r: usize, nonlinear_chain: bool, sin_bound: bool) -> Vec<(us
             let (_, emitted) = crate::expand::compile(system).expect("compiles");
             let _ = pretty(&emitted.items);
             let ms = start.elapsed().as_secs_f64() * 1e3;
-            let total: usize = emitted.ops.iter().map(|(_, n)| n).sum();
-            let control = emitted
-                .ops
-                .iter()
-                .find(|(f, _)| f == "control")
-                .map_or(0, |(_, n)| *n);
-            (total, control, ms)
+            (ops_of(&emitted), ms)
         })
         .collect()
 }
 
-fn print_growth(title: &str, rows: &[(usize, usize, f64)]) {
+/// Emitted operations: all functions, the readable `control_readable`, the
+/// partially evaluated `control`.
+type Ops = (usize, usize, usize);
+
+/// One row of a growth table: the operations and the expansion time (ms).
+type Row = (Ops, f64);
+
+fn ops_of(emitted: &crate::emit::Emitted) -> Ops {
+    let of = |name: &str| emitted.ops.iter().find(|(f, _)| f == name).map_or(0, |(_, n)| *n);
+    (emitted.total_ops(), of("control_readable"), of("control"))
+}
+
+fn print_growth(title: &str, rows: &[Row]) {
     println!("{title}");
-    println!("r | emitted ops (all fns) | ops in control | ratio | expansion time");
-    for (i, (total, control, ms)) in rows.iter().enumerate() {
+    println!("r | emitted ops (all fns) | ops in control_readable | ops in control | ratio | expansion time");
+    for (i, ((total, readable, control), ms)) in rows.iter().enumerate() {
         let ratio = if i == 0 {
             String::new()
         } else {
-            format!("{:.2}", *total as f64 / rows[i - 1].0 as f64)
+            format!("{:.2}", *total as f64 / (rows[i - 1].0).0 as f64)
         };
-        println!("{} | {total} | {control} | {ratio} | {ms:.1} ms", i + 1);
+        println!(
+            "{} | {total} | {readable} | {control} | {ratio} | {ms:.1} ms",
+            i + 1
+        );
     }
 }
 
@@ -157,15 +166,21 @@ fn print_growth(title: &str, rows: &[(usize, usize, f64)]) {
 /// r = 1..6: linear lags with a linear bound, then with a sin-type bound.
 /// The expansion is deterministic, so these are exact; a change of the
 /// synthesis or of the simplifier shows here as a reviewed diff.
-const LINEAR_OPS: [(usize, usize); 6] = [
-    (311, 88),
-    (871, 194),
-    (1764, 327),
-    (3004, 489),
-    (4747, 699),
-    (7015, 934),
+const LINEAR_OPS: [Ops; 6] = [
+    (503, 86, 5),
+    (1238, 188, 7),
+    (2338, 318, 9),
+    (3855, 468, 11),
+    (5891, 666, 13),
+    (8597, 896, 15),
 ];
-const SIN_OPS: [(usize, usize); 5] = [(528, 110), (1537, 320), (4408, 929), (12590, 2644), (34608, 7085)];
+const SIN_OPS: [Ops; 5] = [
+    (904, 108, 50),
+    (2376, 312, 133),
+    (6395, 907, 355),
+    (17380, 2576, 932),
+    (46192, 6910, 2285),
+];
 
 /// Emitted operations for chain lengths r = 1..6, pinned, with the shape of
 /// their growth asserted. For the family whose nonlinearity does not
@@ -190,9 +205,7 @@ fn growth_is_polynomial_for_linear_chains() {
     let sin = growth_table(max_r.min(5), false, true);
     print_growth("linear lags, sin-type bound (nonlinear φ)", &sin);
 
-    let counts = |rows: &[(usize, usize, f64)]| -> Vec<(usize, usize)> {
-        rows.iter().map(|&(t, c, _)| (t, c)).collect()
-    };
+    let counts = |rows: &[Row]| -> Vec<Ops> { rows.iter().map(|&(ops, _)| ops).collect() };
     let pinned = LINEAR_OPS.len().min(max_r);
     assert_eq!(
         counts(&linear)[..pinned],
@@ -206,7 +219,10 @@ fn growth_is_polynomial_for_linear_chains() {
         "op counts of the sin family (pinned)"
     );
 
-    let ratios: Vec<f64> = linear.windows(2).map(|w| w[1].0 as f64 / w[0].0 as f64).collect();
+    let ratios: Vec<f64> = linear
+        .windows(2)
+        .map(|w| (w[1].0).0 as f64 / (w[0].0).0 as f64)
+        .collect();
     for w in ratios.windows(2) {
         assert!(
             w[1] < w[0],
@@ -218,7 +234,10 @@ fn growth_is_polynomial_for_linear_chains() {
     println!("local exponent at r = {max_r}: {exponent:.2}");
     assert!(exponent < 2.5, "local exponent {exponent:.2} at r = {max_r}");
 
-    let sin_ratios: Vec<f64> = sin.windows(2).map(|w| w[1].0 as f64 / w[0].0 as f64).collect();
+    let sin_ratios: Vec<f64> = sin
+        .windows(2)
+        .map(|w| (w[1].0).0 as f64 / (w[0].0).0 as f64)
+        .collect();
     assert!(
         sin_ratios.iter().all(|q| (2.5..3.2).contains(q)),
         "the sin family grows by a factor in [2.5, 3.2) per step: {sin_ratios:?}"
@@ -241,21 +260,26 @@ fn the_readme_growth_table_is_the_pinned_counts() {
             .filter_map(|c| c.trim().parse().ok())
             .collect()
     };
-    let totals = |pins: &[(usize, usize)]| pins.iter().map(|p| p.0).collect::<Vec<_>>();
-    assert_eq!(row("emitted ops, linear bound"), totals(&LINEAR_OPS));
-    assert_eq!(row("emitted ops, sin-type bound"), totals(&SIN_OPS));
+    let column = |pins: &[Ops], k: usize| pins.iter().map(|p| [p.0, p.1, p.2][k]).collect::<Vec<_>>();
+    assert_eq!(row("emitted ops, linear bound"), column(&LINEAR_OPS, 0));
+    assert_eq!(row("`control_readable`, linear bound"), column(&LINEAR_OPS, 1));
+    assert_eq!(row("`control`, linear bound"), column(&LINEAR_OPS, 2));
+    assert_eq!(row("emitted ops, sin-type bound"), column(&SIN_OPS, 0));
+    assert_eq!(row("`control_readable`, sin-type bound"), column(&SIN_OPS, 1));
+    assert_eq!(row("`control`, sin-type bound"), column(&SIN_OPS, 2));
 }
 
-/// Emitted operations (all functions, `control`) of every model in
-/// `systems`, pinned: exact, since the expansion is deterministic.
-const MODEL_OPS: &[(&str, usize, usize)] = &[
-    ("Excitation", 261, 74),
-    ("ReheatSteamValve", 4439, 955),
-    ("SteamValve", 1592, 342),
-    ("ChainR1", 352, 64),
-    ("ChainR2", 484, 124),
-    ("ChainR3", 1892, 355),
-    ("ChainR4", 29093, 6889),
+/// Emitted operations (all functions, `control_readable`, `control`) and
+/// the operations of `evaluate_coefficients` of every model in `systems`,
+/// pinned: exact, since the expansion is deterministic.
+const MODEL_OPS: &[(&str, Ops, usize)] = &[
+    ("Excitation", (448, 71, 5), 132),
+    ("ReheatSteamValve", (6469, 931, 348), 282),
+    ("SteamValve", (2456, 332, 133), 134),
+    ("ChainR1", (629, 63, 33), 40),
+    ("ChainR2", (795, 117, 58), 114),
+    ("ChainR3", (2607, 336, 97), 282),
+    ("ChainR4", (46200, 6771, 3762), 972),
 ];
 
 /// Expansion time and emitted operations of every model in `systems`, the
@@ -263,39 +287,47 @@ const MODEL_OPS: &[(&str, usize, usize)] = &[
 /// `cargo test --release -p pgdsl-macros model_expansion -- --nocapture`.
 #[test]
 fn model_expansion_report() {
-    println!("model | r | κ | emitted ops | ops in control | expansion time");
+    println!(
+        "model | r | κ | emitted ops | ops in control_readable | ops in control | ops in evaluate_coefficients | expansion time"
+    );
+    let mut mismatches = Vec::new();
     for (name, tokens) in model_invocations() {
         let start = std::time::Instant::now();
         let out = expand(tokens);
         let elapsed = start.elapsed();
         let system: crate::ast::System = syn::parse2(model(&name)).expect("parses");
         let (shape, emitted) = crate::expand::compile(system).expect("compiles");
-        let total: usize = emitted.ops.iter().map(|(_, n)| n).sum();
-        let control = emitted
+        let ops = ops_of(&emitted);
+        let coefficients = emitted
             .ops
             .iter()
-            .find(|(f, _)| f == "control")
+            .find(|(f, _)| f == "evaluate_coefficients")
             .map_or(0, |(_, n)| *n);
         assert!(
             !out.to_string().contains("compile_error"),
             "{name} expands without errors"
         );
+        println!(
+            "{name} | {} | {} | {} | {} | {} | {coefficients} | {:.1} ms",
+            shape.r(),
+            shape.kappa(),
+            ops.0,
+            ops.1,
+            ops.2,
+            elapsed.as_secs_f64() * 1e3
+        );
         let pinned = MODEL_OPS
             .iter()
             .find(|(n, ..)| *n == name)
-            .map(|&(_, t, c)| (t, c));
-        assert_eq!(
-            pinned,
-            Some((total, control)),
-            "op counts of {name} (pinned in MODEL_OPS)"
-        );
-        println!(
-            "{name} | {} | {} | {total} | {control} | {:.1} ms",
-            shape.r(),
-            shape.kappa(),
-            elapsed.as_secs_f64() * 1e3
-        );
+            .map(|&(_, ops, c)| (ops, c));
+        if pinned != Some((ops, coefficients)) {
+            mismatches.push(format!("{name}: {ops:?}, {coefficients}, pinned {pinned:?}"));
+        }
     }
+    assert!(
+        mismatches.is_empty(),
+        "op counts not as pinned in MODEL_OPS: {mismatches:#?}"
+    );
 }
 
 /// Every token of the expansion, flattened, with the line of its span.
@@ -399,6 +431,11 @@ fn api(expansion: TokenStream) -> Vec<String> {
     let mut out = Vec::new();
     for item in &file.items {
         match item {
+            // The coefficient struct's fields are the algebra's (`crate::partial`),
+            // which a rejected declaration does not have.
+            syn::Item::Struct(s) if s.ident.to_string().ends_with("Coefficients") => {
+                out.push(format!("struct {}", s.ident));
+            }
             syn::Item::Struct(s) => {
                 let fields: Vec<String> = s.fields.iter().map(|f| f.to_token_stream().to_string()).collect();
                 out.push(format!("struct {} {{ {} }}", s.ident, fields.join(", ")));
