@@ -231,8 +231,16 @@ impl Ctx<'_> {
         match sig.ret {
             Ret::Coefficients => {
                 let ty = format_ident!("{}Coefficients", self.shape.name);
-                let fields = self.coefficients.iter().map(|c| format_ident!("{}", c.name));
-                quote_spanned! {span=> #ty { #(#fields: #roots),* } }
+                // `field` alone where the value is the local of that name.
+                let fields = self.coefficients.iter().zip(roots).map(|(c, root)| {
+                    let field = format_ident!("{}", c.name);
+                    if root.to_string() == c.name {
+                        quote_spanned! {span=> #field }
+                    } else {
+                        quote_spanned! {span=> #field: #root }
+                    }
+                });
+                quote_spanned! {span=> #ty { #(#fields),* } }
             }
             Ret::Scalar => quote_spanned! {span=> #(#roots)* },
             Ret::Array(_) => quote_spanned! {span=> [#(#roots),*] },

@@ -71,13 +71,16 @@ impl Hoister {
     }
 
     fn coefficient(&mut self, arena: &mut Arena, value: Id, site: &Site) -> Sym {
-        if let Some(&k) = self.by_value.get(&value) {
+        // Canonical sums are unique, scaled sums are not (`2·(a + b)` is a
+        // product, `2a + 2b` a sum): the sum constructor expands both alike.
+        let key = arena.add(vec![value]);
+        if let Some(&k) = self.by_value.get(&key) {
             return self.coefficients[k].sym;
         }
         let (base, doc) = describe(arena, value, site);
         let name = self.unique(base);
         let sym = arena.symbol(&name);
-        self.by_value.insert(value, self.coefficients.len());
+        self.by_value.insert(key, self.coefficients.len());
         self.coefficients.push(Coefficient {
             sym,
             value,
@@ -117,25 +120,24 @@ fn describe(arena: &Arena, value: Id, site: &Site) -> (String, String) {
         );
     }
     let (owner, function) = (site.owner, site.function);
+    let of = if owner == function {
+        format!("`{owner}`")
+    } else {
+        format!("`{owner}` (`{function}`)")
+    };
     match &site.kind {
         SiteKind::Whole => (
             owner.to_owned(),
-            format!("`{owner}` (`{function}`), which depends on parameters and design values only."),
+            format!("{of}, which depends on parameters and design values only."),
         ),
         SiteKind::Operand => (
             format!("{owner}_operand"),
-            format!("A parameter-only operand in `{owner}` (`{function}`)."),
+            format!("A parameter-only operand in {of}."),
         ),
-        SiteKind::Term(m) if m.is_empty() => (
-            format!("{owner}_0"),
-            format!("The constant term of `{owner}` (`{function}`)."),
-        ),
+        SiteKind::Term(m) if m.is_empty() => (format!("{owner}_0"), format!("The constant term of {of}.")),
         SiteKind::Term(m) => (
             format!("{owner}_{}", m.join("_")),
-            format!(
-                "The coefficient of `{}` in `{owner}` (`{function}`).",
-                m.join("·")
-            ),
+            format!("The coefficient of `{}` in {of}.", m.join("·")),
         ),
     }
 }

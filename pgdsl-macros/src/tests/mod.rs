@@ -167,12 +167,12 @@ fn print_growth(title: &str, rows: &[Row]) {
 /// The expansion is deterministic, so these are exact; a change of the
 /// synthesis or of the simplifier shows here as a reviewed diff.
 const LINEAR_OPS: [Ops; 6] = [
-    (503, 86, 5),
-    (1238, 188, 7),
-    (2338, 318, 9),
-    (3855, 468, 11),
-    (5891, 666, 13),
-    (8597, 896, 15),
+    (508, 86, 5),
+    (1236, 188, 7),
+    (2333, 318, 9),
+    (3847, 468, 11),
+    (5880, 666, 13),
+    (8583, 896, 15),
 ];
 const SIN_OPS: [Ops; 5] = [
     (904, 108, 50),
@@ -278,7 +278,7 @@ const MODEL_OPS: &[(&str, Ops, usize)] = &[
     ("SteamValve", (2456, 332, 133), 134),
     ("ChainR1", (629, 63, 33), 40),
     ("ChainR2", (795, 117, 58), 114),
-    ("ChainR3", (2607, 336, 97), 282),
+    ("ChainR3", (2606, 336, 97), 281),
     ("ChainR4", (46200, 6771, 3762), 972),
 ];
 
