@@ -1,7 +1,8 @@
 //! Benchmarks of the generated laws and of whole runs (`cargo bench --bench laws_and_runs`).
 //!
 //! - one evaluation of the excitation law (49) and of the steam-valve law (84) of the paper's
-//!   design files, gen 1, over a fixed set of states in the peer harness's ranges;
+//!   design files, gen 1, over a fixed set of states in the peer harness's ranges, through
+//!   `dyn Subsystem` and typed;
 //! - one paper case (case 2, derived law, single reading, 6 s, trace recorded and not);
 //! - the CCT of case 2's fault under the derived law (the scan and bisection of `pgdsl cct`).
 //!
@@ -62,6 +63,48 @@ fn steam_valve_law(bencher: Bencher) {
         bencher,
         ControlLoop::SteamValve,
         &[(-2.5, 2.5), (-3.0, 3.0), (0.0, 1.2), (0.0, 1.2)],
+    );
+}
+
+/// One evaluation of a typed law: the inherent `control(&[f64; N])`, statically dispatched
+/// (what `law_bench` times through `dyn Subsystem` on a slice).
+fn typed_law_bench<const N: usize>(
+    bencher: Bencher,
+    ranges: &[(f64, f64)],
+    law: impl Fn(&[f64; N]) -> f64,
+) {
+    let x: Vec<[f64; N]> = states(ranges)
+        .iter()
+        .map(|s| s.as_slice().try_into().expect("N numbers per state"))
+        .collect();
+    let mut k = 0;
+    bencher.bench_local(|| {
+        k = (k + 1) % x.len();
+        law(black_box(&x[k]))
+    });
+}
+
+/// The excitation law (49), gen 1, typed.
+#[divan::bench]
+fn excitation_law_typed(bencher: Bencher) {
+    let designed = paper_design(ControlLoop::Excitation).expect("the paper's design file designs");
+    let c = &designed.excitation().expect("an excitation design").controllers[0];
+    typed_law_bench(
+        bencher,
+        &[(-1.5, 1.5), (-5.0, 5.0), (-1.0, 1.0)],
+        |x: &[f64; 3]| c.control(x),
+    );
+}
+
+/// The steam-valve law (84), gen 1, typed.
+#[divan::bench]
+fn steam_valve_law_typed(bencher: Bencher) {
+    let designed = paper_design(ControlLoop::SteamValve).expect("the paper's design file designs");
+    let c = &designed.steam_valve().expect("a steam-valve design").controllers[0];
+    typed_law_bench(
+        bencher,
+        &[(-2.5, 2.5), (-3.0, 3.0), (0.0, 1.2), (0.0, 1.2)],
+        |x: &[f64; 4]| c.control(x),
     );
 }
 

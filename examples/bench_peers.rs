@@ -14,7 +14,9 @@
 //! and its check mode, and prints both timings, their ratio and the largest disagreement.
 //!
 //! Timing: `RUNS` passes (default 5) over `N` states (default 10⁶) after one untimed warm-up
-//! pass, median ns per evaluation; the outputs are stored so nothing is optimized away.
+//! pass, median ns per evaluation; the outputs are stored so nothing is optimized away. Each law
+//! is timed twice: through `dyn Subsystem` on a slice (what the runtime calls) and as the typed
+//! inherent `control(&[f64; N])`, statically dispatched.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -23,7 +25,7 @@ use std::time::Instant;
 
 use pgdsl::Subsystem;
 use systems::controllers::paper_design;
-use systems::design_file::ControlLoop;
+use systems::design_file::{ControlLoop, DesignedLoop};
 
 /// The harness's generator: splitmix64 from its fixed seed.
 struct SplitMix64(u64);
@@ -79,6 +81,39 @@ fn time_ours(law: &dyn Subsystem, x: &[f64], dim: usize, runs: usize) -> (f64, V
     }
     ns.sort_by(f64::total_cmp);
     (ns[ns.len() / 2], y)
+}
+
+/// Median ns per evaluation of a typed law (the generated inherent `control` on `&[f64; N]`,
+/// statically dispatched) over the same states: what the `dyn Subsystem` call costs on top.
+fn time_typed<const N: usize>(law: impl Fn(&[f64; N]) -> f64, x: &[f64], runs: usize) -> f64 {
+    let states: Vec<[f64; N]> = x
+        .chunks_exact(N)
+        .map(|s| s.try_into().expect("N numbers per state"))
+        .collect();
+    let mut y = vec![0.0; states.len()];
+    let mut ns = Vec::with_capacity(runs);
+    for r in 0..=runs {
+        let t0 = Instant::now();
+        for (out, s) in y.iter_mut().zip(&states) {
+            *out = law(std::hint::black_box(s));
+        }
+        std::hint::black_box(&y);
+        if r > 0 {
+            ns.push(t0.elapsed().as_secs_f64() * 1e9 / states.len() as f64);
+        }
+    }
+    ns.sort_by(f64::total_cmp);
+    ns[ns.len() / 2]
+}
+
+/// The typed timing of controller `g` of `design`.
+fn time_typed_controller(design: &DesignedLoop, g: usize, x: &[f64], runs: usize) -> f64 {
+    if let Some(d) = design.excitation() {
+        let c = &d.controllers[g];
+        return time_typed(|s: &[f64; 3]| c.control(s), x, runs);
+    }
+    let c = &design.steam_valve().expect("an excitation or a steam-valve design").controllers[g];
+    time_typed(|s: &[f64; 4]| c.control(s), x, runs)
 }
 
 /// Builds the peer's harness for `name` in `build`.
@@ -164,8 +199,8 @@ fn main() -> Result<(), String> {
     std::fs::create_dir_all(&build).map_err(|e| format!("{}: {e}", build.display()))?;
     println!("{n} states per pass, median of {runs} passes, ns per evaluation");
     println!(
-        "{:<10} {:>10} {:>10} {:>12} {:>22}",
-        "law", "pgdsl", "peer", "pgdsl/peer", "max rel. difference"
+        "{:<10} {:>10} {:>12} {:>10} {:>12} {:>22}",
+        "law", "pgdsl", "pgdsl typed", "peer", "pgdsl/peer", "max rel. difference"
     );
     for (control_loop, stem) in [
         (ControlLoop::Excitation, "exc"),
@@ -177,6 +212,7 @@ fn main() -> Result<(), String> {
         for (g, law) in design.controllers().into_iter().enumerate() {
             let name = format!("{stem}_g{}", g + 1);
             let (ours, y) = time_ours(law, &x, dim, runs);
+            let typed = time_typed_controller(&design, g, &x, runs);
             let exe = build_peer(&dir, &build, &name, dim)?;
             let theirs = time_peer(&exe, n, runs)?;
             // Agreement on the first 10⁴ states, relative to the output's own scale.
@@ -189,11 +225,13 @@ fn main() -> Result<(), String> {
                 .map(|(a, b)| (a - b).abs() / scale)
                 .fold(0.0_f64, f64::max);
             println!(
-                "{name:<10} {ours:>10.2} {theirs:>10.2} {:>12.2} {worst:>22.1e}",
+                "{name:<10} {ours:>10.2} {typed:>12.2} {theirs:>10.2} {:>12.2} {worst:>22.1e}",
                 ours / theirs
             );
         }
     }
+    println!("pgdsl: Subsystem::control through `dyn Subsystem` on a slice (pgdsl/peer is its ratio);");
+    println!("pgdsl typed: the inherent control on `&[f64; N]`, statically dispatched");
     println!("max rel. difference: max |pgdsl − peer| / max |pgdsl| over the first 10⁴ states");
     Ok(())
 }
