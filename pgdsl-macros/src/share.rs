@@ -1,4 +1,4 @@
-//! Stage 5: sharing inside n-ary sums and products.
+//! Stage 6: sharing inside n-ary sums and products.
 //!
 //! Canonical sums are flat: `a + b + c` and `a + b + d` are two nodes with no
 //! common child, so use-count CSE cannot share `a + b`. This stage finds

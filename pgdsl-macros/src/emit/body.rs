@@ -1,4 +1,4 @@
-//! Stage 6b: printing expressions as Rust, with the bindings of `cse`.
+//! Stage 7b: printing expressions as Rust, with the bindings of `cse`.
 //!
 //! Precedence-aware: parentheses only where Rust needs them; products with
 //! negative exponents print as fractions (`d * omega / (2.0 * h)`), negative

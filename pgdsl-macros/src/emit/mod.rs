@@ -1,10 +1,14 @@
-//! Stage 6: the synthesis → Rust items.
+//! Stage 7: the synthesis → Rust items.
 //!
-//! One model struct (parameters, design values, the weighting constants),
-//! a parameter struct, a bound-coefficient struct, the emitted control law
-//! and everything a user needs to check it, each documented with the
-//! equation it implements; the `pgdsl::Model` and `pgdsl::Subsystem` impls
-//! connect it to the runtime's domination step and verification harness.
+//! One model struct (parameters, design values, the weighting constants,
+//! the laws' coefficients), a parameter struct, a bound-coefficient struct,
+//! the struct of the laws' parameter-only coefficients (`crate::partial`),
+//! the emitted control law and everything a user needs to check it, each
+//! documented with the equation it implements. Every law comes twice: the
+//! state part under its own name, reading the coefficients that `new`
+//! evaluates once, and `<law>_readable`, as the recursion writes it. The
+//! `pgdsl::Model` and `pgdsl::Subsystem` impls connect the model to the
+//! runtime's domination step and verification harness.
 //!
 //! The items come from templates over a [`Shape`] (names, counts,
 //! documentation) and [`Signature`]s; only the function bodies need the
