@@ -68,11 +68,7 @@ fn steam_valve_law(bencher: Bencher) {
 
 /// One evaluation of a typed law: the inherent `control(&[f64; N])`, statically dispatched
 /// (what `law_bench` times through `dyn Subsystem` on a slice).
-fn typed_law_bench<const N: usize>(
-    bencher: Bencher,
-    ranges: &[(f64, f64)],
-    law: impl Fn(&[f64; N]) -> f64,
-) {
+fn typed_law_bench<const N: usize>(bencher: Bencher, ranges: &[(f64, f64)], law: impl Fn(&[f64; N]) -> f64) {
     let x: Vec<[f64; N]> = states(ranges)
         .iter()
         .map(|s| s.as_slice().try_into().expect("N numbers per state"))

@@ -112,7 +112,10 @@ fn time_typed_controller(design: &DesignedLoop, g: usize, x: &[f64], runs: usize
         let c = &d.controllers[g];
         return time_typed(|s: &[f64; 3]| c.control(s), x, runs);
     }
-    let c = &design.steam_valve().expect("an excitation or a steam-valve design").controllers[g];
+    let c = &design
+        .steam_valve()
+        .expect("an excitation or a steam-valve design")
+        .controllers[g];
     time_typed(|s: &[f64; 4]| c.control(s), x, runs)
 }
 
