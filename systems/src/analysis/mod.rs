@@ -13,6 +13,8 @@
 //! - [`sweep`]: a grid over two parameters — fault location, fault duration, operating point,
 //!   network reactance scale, design constants — of the stability verdict or the CCT, in
 //!   parallel and deterministic;
+//! - [`screen`]: contingency screening — the CCT of a fault at each end of every circuit,
+//!   cleared by tripping it — in parallel, deterministic, in shards that merge into one run;
 //! - [`certify`](mod@certify): the dissipation certificate of [`crate::certificate`] along a run, summarised.
 //!
 //! Every error names the file, the key and the problem ([`AnalysisError`]).
@@ -20,6 +22,7 @@
 pub mod cct;
 pub mod certify;
 pub mod run;
+pub mod screen;
 pub mod sweep;
 pub mod valve_study;
 
@@ -32,6 +35,7 @@ pub use run::{
     Prepared, Run, controls, design, ideal_valve_options, prepare, run_setup, simulate_case,
     simulate_case_from,
 };
+pub use screen::{Screen, ScreenError, ScreenOptions, Screening};
 pub use sweep::{Cell, CellOutcome, Metric, Parameter, Sweep, SweepResult};
 pub use valve_study::valve_study;
 

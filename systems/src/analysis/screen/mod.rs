@@ -1,0 +1,649 @@
+//! Contingency screening: the critical clearing time of a bolted three-phase fault at each
+//! end of every circuit of a scenario's network, cleared by opening that circuit (no
+//! reclosing), for every controller of the scenario's `[controller] run`.
+//!
+//! 1. **The list** ([`contingencies`]): the circuits in network order (or those a `--lines`
+//!    selection names, [`select_lines`]), each at its `from` end (λ = 0) and then at its `to`
+//!    end (λ = 1), numbered from 0. The list and its numbering depend on the scenario and the
+//!    selection only.
+//! 2. **What cannot be studied** is a row with its reason, never left out: tripping the
+//!    circuit islands the network ([`Outcome::Islanding`], checked on the topology before
+//!    any simulation; a generator's step-up transformer is the usual case), or the faulted
+//!    end is an infinite bus ([`Outcome::InfiniteBus`]). A controller whose search fails (a
+//!    solver failure) is recorded with its message ([`Status::Failed`]).
+//! 3. **Each contingency** is the scenario with its `[fault]` replaced: same `t_on`, the
+//!    scenario's own post-clearing window `horizon − t_open` after every clearing, the
+//!    disturbance unchanged, the "single" reading; its CCT is [`case_cct`] (scan, then
+//!    bisection) from the scenario's steady state, which no contingency changes (the
+//!    pre-fault network is the intact one).
+//! 4. **In parallel, deterministic**: rayon over the contingencies (each search also runs its
+//!    scan in parallel; rayon nests the two in one pool), results collected in list order.
+//!    Every row is computed from the scenario and its index alone, so the result is
+//!    bit-identical for any number of threads and any sharding.
+//! 5. **Shards** ([`ShardSpec`], [`Shard`], [`merge`]): the K-th of N shards covers the
+//!    indices `i ≡ K − 1 (mod N)`; merged shards give exactly the [`Screening`] of one run.
+
+mod contingency;
+mod shard;
+
+pub use contingency::{
+    Contingency, End, Islanding, UnmatchedPattern, at_infinite_bus, contingencies, islanding, select_lines,
+};
+pub use shard::{MergeError, SHARD_FORMAT, Shard, ShardSpec, ShardSpecError, merge};
+
+use std::cmp::Ordering;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::AnalysisError;
+use super::cct::{Cct, CctOptions, CctStatus, Reclosing, case_cct};
+use super::run::{Prepared, design, prepare};
+use crate::cases::{Case, Clearing, ControllerKind, FaultPlace, FaultSequence, LineReading};
+use crate::design_file::DesignedLoop;
+use crate::number::Num;
+
+/// The CCT search of every contingency (the reclosing rule does not apply: nothing recloses).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ScreenOptions {
+    /// Width of the final bisection bracket (s).
+    pub tolerance: f64,
+    /// Longest fault duration tried (s).
+    pub upper: f64,
+    /// Scan intervals over `[0, upper]` before the bisection.
+    pub scan: usize,
+}
+
+impl Default for ScreenOptions {
+    fn default() -> Self {
+        let d = CctOptions::default();
+        Self {
+            tolerance: d.tolerance,
+            upper: d.upper,
+            scan: d.scan,
+        }
+    }
+}
+
+impl ScreenOptions {
+    pub fn cct(&self) -> CctOptions {
+        CctOptions {
+            tolerance: self.tolerance,
+            upper: self.upper,
+            scan: self.scan,
+            reclosing: Reclosing::KeepOpenInterval,
+        }
+    }
+}
+
+/// What a screening is of: equal identities give equal results, so shards may be merged
+/// only when their identities are equal.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScreenIdentity {
+    /// The scenario file, as given.
+    pub scenario: PathBuf,
+    pub name: String,
+    pub title: String,
+    /// FNV-1a (64 bit, hex) over the scenario file, its `[network]` files and, when a law
+    /// runs, its design file: shards of edited inputs do not merge.
+    pub fingerprint: String,
+    /// The controllers, in the scenario's order.
+    pub controllers: Vec<String>,
+    pub options: ScreenOptions,
+    /// The `--lines` selection, as given (`None`: every circuit).
+    pub lines: Option<String>,
+    /// Fault inception (s).
+    pub t_on_s: f64,
+    /// Observation time after each clearing (s): the scenario's `horizon − t_open`.
+    pub post_clearing_s: f64,
+    /// Length of the whole contingency list.
+    pub contingencies: usize,
+}
+
+/// How one controller's search ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Bracketed and bisected to the tolerance: `cct` is the CCT.
+    Found,
+    /// Stable at every scanned duration: CCT ≥ `cct` (the upper bound).
+    AtLeastUpper,
+    /// Unstable with the circuit tripped and no fault at all.
+    UnstableWithoutFault,
+    /// The search could not be run (`problem`).
+    Failed,
+}
+
+impl Status {
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Found => "found",
+            Status::AtLeastUpper => "at_least_upper",
+            Status::UnstableWithoutFault => "unstable_without_fault",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// One controller's CCT for one contingency.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControllerCct {
+    pub controller: String,
+    pub status: Status,
+    /// The CCT (found), or the upper bound (at least upper) (s).
+    pub cct: Option<f64>,
+    /// The shortest duration simulated unstable above the CCT (s).
+    pub unstable_from: Option<f64>,
+    pub non_monotonic: bool,
+    /// Simulations run.
+    pub runs: usize,
+    /// Why the search failed.
+    pub problem: Option<String>,
+}
+
+impl ControllerCct {
+    fn from_cct(controller: ControllerKind, c: &Cct) -> Self {
+        Self {
+            controller: controller.name().into(),
+            status: match c.status {
+                CctStatus::Found => Status::Found,
+                CctStatus::AtLeastUpper => Status::AtLeastUpper,
+                CctStatus::UnstableWithoutFault => Status::UnstableWithoutFault,
+            },
+            cct: c.cct,
+            unstable_from: c.unstable_from,
+            non_monotonic: c.non_monotonic,
+            runs: c.runs(),
+            problem: None,
+        }
+    }
+
+    fn failed(controller: ControllerKind, problem: String) -> Self {
+        Self {
+            controller: controller.name().into(),
+            status: Status::Failed,
+            cct: None,
+            unstable_from: None,
+            non_monotonic: false,
+            runs: 0,
+            problem: Some(problem),
+        }
+    }
+}
+
+/// The result of one contingency.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Outcome {
+    /// Searched, one entry per controller in the scenario's order.
+    Studied { controllers: Vec<ControllerCct> },
+    /// Tripping the circuit splits the network: not simulated.
+    Islanding(Islanding),
+    /// The faulted end is an infinite bus (a bolted fault would short an ideal source).
+    InfiniteBus,
+}
+
+/// One row of a screening.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    pub contingency: Contingency,
+    pub outcome: Outcome,
+}
+
+impl Row {
+    /// The result of controller `k` (in the identity's order), if studied.
+    pub fn controller(&self, k: usize) -> Option<&ControllerCct> {
+        match &self.outcome {
+            Outcome::Studied { controllers } => controllers.get(k),
+            _ => None,
+        }
+    }
+
+    /// Why the contingency (or one of its searches) has no CCT; empty when every search
+    /// ended.
+    pub fn note(&self) -> String {
+        match &self.outcome {
+            Outcome::Islanding(i) => {
+                let machines = if i.machines.is_empty() {
+                    "no machine".to_string()
+                } else {
+                    format!("machine(s) {}", i.machines.join(", "))
+                };
+                format!(
+                    "islanding: tripping {} cuts off bus(es) {} ({machines})",
+                    self.contingency.line,
+                    i.cut_off.join(", ")
+                )
+            }
+            Outcome::InfiniteBus => format!(
+                "bus {} is an infinite bus: a bolted fault there would short an ideal source",
+                self.contingency.bus
+            ),
+            Outcome::Studied { controllers } => controllers
+                .iter()
+                .filter_map(|c| match c.status {
+                    Status::Failed => Some(format!(
+                        "{} failed: {}",
+                        c.controller,
+                        c.problem.as_deref().unwrap_or("")
+                    )),
+                    Status::UnstableWithoutFault => Some(format!("{} unstable without fault", c.controller)),
+                    _ if c.non_monotonic => Some(format!("{} non-monotonic", c.controller)),
+                    _ => None,
+                })
+                .collect::<Vec<_>>()
+                .join("; "),
+        }
+    }
+}
+
+/// A whole screening: its identity and one row per contingency, in list order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Screening {
+    pub identity: ScreenIdentity,
+    pub rows: Vec<Row>,
+}
+
+/// Why a screening could not be set up.
+#[derive(Debug, Error)]
+pub enum ScreenError {
+    #[error(transparent)]
+    Analysis(#[from] AnalysisError),
+    #[error("{}: `fault`: a screening takes its timing (t_on, t_open) from the scenario's [fault], and it has none", file.display())]
+    NoFault { file: PathBuf },
+    #[error("{}: --lines: `{pattern}` matches no circuit of the network (circuits are named like {})", file.display(), examples.join(", "))]
+    Lines {
+        file: PathBuf,
+        pattern: String,
+        examples: Vec<String>,
+    },
+    #[error("{}: the selection names no circuit", file.display())]
+    NoLines { file: PathBuf },
+    #[error("CCT option `{option}`: {problem}")]
+    Options { option: &'static str, problem: String },
+    #[error("{}: cannot read it for the screening's fingerprint: {source}", path.display())]
+    Read { path: PathBuf, source: io::Error },
+}
+
+/// A screening set up: the scenario, the options and the contingency list.
+#[derive(Debug, Clone)]
+pub struct Screen {
+    pub case: Case,
+    pub options: ScreenOptions,
+    pub contingencies: Vec<Contingency>,
+    identity: ScreenIdentity,
+}
+
+impl Screen {
+    /// The screening of `case` over the circuits `lines` selects (`None`: all).
+    pub fn new(case: Case, options: ScreenOptions, lines: Option<&str>) -> Result<Self, ScreenError> {
+        if let Some((option, problem)) = options.cct().problem() {
+            return Err(ScreenError::Options { option, problem });
+        }
+        let fault = case.fault.as_ref().ok_or_else(|| ScreenError::NoFault {
+            file: case.source.clone(),
+        })?;
+        let selected = select_lines(&case.network, lines).map_err(|u| ScreenError::Lines {
+            file: case.source.clone(),
+            pattern: u.pattern,
+            examples: u.examples,
+        })?;
+        if selected.is_empty() {
+            return Err(ScreenError::NoLines {
+                file: case.source.clone(),
+            });
+        }
+        let contingencies = contingencies(&case.network, &selected);
+        let identity = ScreenIdentity {
+            scenario: case.source.clone(),
+            name: case.name.clone(),
+            title: case.title.clone(),
+            fingerprint: fingerprint(&case)?,
+            controllers: case.controller.run.iter().map(|k| k.name().to_string()).collect(),
+            options,
+            lines: lines.map(str::to_string),
+            t_on_s: fault.t_on,
+            post_clearing_s: (case.horizon - fault.t_open).max(0.0),
+            contingencies: contingencies.len(),
+        };
+        Ok(Self {
+            case,
+            options,
+            contingencies,
+            identity,
+        })
+    }
+
+    pub fn identity(&self) -> &ScreenIdentity {
+        &self.identity
+    }
+
+    /// Simulations per contingency, at most: per controller the scan's `scan + 1` and the
+    /// bisection's halvings of a scan step down to the tolerance.
+    pub fn runs_per_contingency(&self) -> usize {
+        let o = &self.options;
+        let halvings = (o.upper / o.scan as f64 / o.tolerance).log2().ceil();
+        // The bisection also ends on adjacent floats: at most 64 halvings of an f64.
+        self.case.controller.run.len() * (o.scan + 1 + halvings.clamp(0.0, 64.0) as usize)
+    }
+
+    /// Every contingency on `threads` worker threads (`None`: one per core); `progress` is
+    /// called once per finished contingency (from any thread).
+    pub fn run(
+        &self,
+        threads: Option<usize>,
+        progress: &(dyn Fn() + Sync),
+    ) -> Result<Screening, AnalysisError> {
+        let all: Vec<usize> = (0..self.contingencies.len()).collect();
+        Ok(Screening {
+            identity: self.identity.clone(),
+            rows: self.rows(&all, threads, progress)?,
+        })
+    }
+
+    /// The rows of the contingencies `indices` (each `< contingencies.len()`), in that order.
+    pub fn rows(
+        &self,
+        indices: &[usize],
+        threads: Option<usize>,
+        progress: &(dyn Fn() + Sync),
+    ) -> Result<Vec<Row>, AnalysisError> {
+        let shared = design(&self.case, &self.case.controller.run)?;
+        let base = prepare(&self.case, LineReading::Single)?;
+        let n = threads.unwrap_or(0);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| AnalysisError::ThreadPool {
+                threads: n,
+                message: e.to_string(),
+            })?;
+        Ok(pool.install(|| {
+            indices
+                .par_iter()
+                .map(|&k| {
+                    let c = &self.contingencies[k];
+                    let row = Row {
+                        contingency: c.clone(),
+                        outcome: self.outcome(c, &base, shared.as_ref()),
+                    };
+                    progress();
+                    row
+                })
+                .collect()
+        }))
+    }
+
+    /// The outcome of one contingency: the topology checks, then one search per controller.
+    fn outcome(&self, c: &Contingency, base: &Prepared, design: Option<&DesignedLoop>) -> Outcome {
+        let network = &self.case.network;
+        let tripped = network.line_id(&c.line);
+        if let Some(i) = tripped.and_then(|id| islanding(network, &self.case.machines, id)) {
+            return Outcome::Islanding(i);
+        }
+        if at_infinite_bus(network, c) {
+            return Outcome::InfiniteBus;
+        }
+        let case = self.contingency_case(c);
+        // The steady state is the scenario's: the pre-fault network is the intact one.
+        let prepared = case.study(LineReading::Single).map(|study| Prepared {
+            study,
+            op: base.op.clone(),
+        });
+        let options = self.options.cct();
+        let controllers = self
+            .case
+            .controller
+            .run
+            .iter()
+            .map(|&kind| {
+                let cct = match &prepared {
+                    Ok(p) => case_cct(&case, p, kind, design, &options).map_err(|e| e.to_string()),
+                    Err(e) => Err(e.to_string()),
+                };
+                match cct {
+                    Ok(cct) => ControllerCct::from_cct(kind, &cct),
+                    Err(problem) => ControllerCct::failed(kind, problem),
+                }
+            })
+            .collect();
+        Outcome::Studied { controllers }
+    }
+
+    /// The scenario with its fault replaced by contingency `c`: same `t_on` and `t_open`,
+    /// the circuit opened at the clearing and never reclosed.
+    pub fn contingency_case(&self, c: &Contingency) -> Case {
+        let mut case = self.case.clone();
+        if let Some(f) = case.fault.as_mut() {
+            *f = FaultSequence {
+                place: FaultPlace::Line {
+                    line: c.line.clone(),
+                    lambda: c.end.lambda(),
+                },
+                t_reclose: None,
+                clear_by: Clearing::OpenLine,
+                ..f.clone()
+            };
+        }
+        case.readings = vec![LineReading::Single];
+        case
+    }
+
+    /// The shard `spec` of the list: its indices and their rows.
+    pub fn shard(
+        &self,
+        spec: ShardSpec,
+        threads: Option<usize>,
+        progress: &(dyn Fn() + Sync),
+    ) -> Result<Shard, AnalysisError> {
+        let indices = spec.indices(self.contingencies.len());
+        let rows = self.rows(&indices, threads, progress)?;
+        Ok(Shard {
+            format: SHARD_FORMAT.into(),
+            identity: self.identity.clone(),
+            shard: spec,
+            indices,
+            rows,
+        })
+    }
+}
+
+/// FNV-1a, 64 bit, over the input files of `case` (length, then bytes, file by file).
+fn fingerprint(case: &Case) -> Result<String, ScreenError> {
+    let mut files: Vec<&Path> = vec![&case.source];
+    if let Some(n) = &case.imported {
+        files.extend([n.file.as_path(), n.dynamics.as_path()]);
+    }
+    let needs_design = case
+        .controller
+        .run
+        .iter()
+        .any(|k| k.is_derived() || *k == ControllerKind::Printed94);
+    if needs_design {
+        files.push(&case.controller.design.source);
+    }
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for path in files {
+        let bytes = std::fs::read(path).map_err(|source| ScreenError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        eat(&(bytes.len() as u64).to_le_bytes());
+        eat(&bytes);
+    }
+    Ok(format!("{h:016x}"))
+}
+
+impl Screening {
+    /// The controller compared with the open loop: the first of the list that is not
+    /// `open_loop`, and the open loop's position; `None` unless both run.
+    fn compared(&self) -> Option<(usize, usize)> {
+        let c = &self.identity.controllers;
+        Some((
+            c.iter().position(|n| n != ControllerKind::OpenLoop.name())?,
+            c.iter().position(|n| n == ControllerKind::OpenLoop.name())?,
+        ))
+    }
+
+    /// Closed − open loop CCT (s) of a row, where both searches found one.
+    pub fn margin(&self, row: &Row) -> Option<f64> {
+        let (closed, open) = self.compared()?;
+        let cct = |k| {
+            row.controller(k)
+                .filter(|c| c.status == Status::Found)
+                .and_then(|c| c.cct)
+        };
+        Some(cct(closed)? - cct(open)?)
+    }
+
+    /// Whether the table and CSV have a margin column.
+    pub fn has_margin(&self) -> bool {
+        self.compared().is_some()
+    }
+
+    /// The rows, most severe first by the first controller of the list: unstable without
+    /// fault, then by CCT, then at the upper bound, then failed searches, then the
+    /// contingencies that could not be studied; ties in list order.
+    pub fn ranked(&self) -> Vec<&Row> {
+        let key = |r: &Row| match r.controller(0) {
+            Some(c) => match c.status {
+                Status::UnstableWithoutFault => (0, 0.0),
+                Status::Found => (1, c.cct.unwrap_or(f64::INFINITY)),
+                Status::AtLeastUpper => (2, c.cct.unwrap_or(f64::INFINITY)),
+                Status::Failed => (3, 0.0),
+            },
+            None => (4, 0.0),
+        };
+        let mut rows: Vec<&Row> = self.rows.iter().collect();
+        rows.sort_by(|a, b| {
+            let (ka, kb) = (key(a), key(b));
+            ka.0.cmp(&kb.0)
+                .then(ka.1.total_cmp(&kb.1))
+                .then(a.contingency.index.cmp(&b.contingency.index))
+        });
+        rows
+    }
+
+    /// One row per contingency, in list order:
+    /// `index,line,end,bus,outcome,<c>_status,<c>_cct_s,<c>_unstable_from_s,…,margin_s,note`
+    /// (the margin column when a closed loop and the open loop both run). Floats are written
+    /// in full (shortest round-trip) precision; empty where not applicable.
+    pub fn write_csv<W: Write>(&self, mut w: W) -> io::Result<()> {
+        let mut header = vec!["index", "line", "end", "bus", "outcome"].join(",");
+        for c in &self.identity.controllers {
+            header += &format!(",{c}_status,{c}_cct_s,{c}_unstable_from_s");
+        }
+        if self.has_margin() {
+            header += ",margin_s";
+        }
+        writeln!(w, "{header},note")?;
+        let opt = |v: Option<f64>| v.map_or_else(String::new, |v| v.to_string());
+        for row in &self.rows {
+            let c = &row.contingency;
+            let outcome = match &row.outcome {
+                Outcome::Studied { .. } => "studied",
+                Outcome::Islanding(_) => "islanding",
+                Outcome::InfiniteBus => "infinite_bus",
+            };
+            let mut line = format!(
+                "{},{},{},{},{outcome}",
+                c.index,
+                csv_field(&c.line),
+                c.end.name(),
+                csv_field(&c.bus)
+            );
+            for k in 0..self.identity.controllers.len() {
+                match row.controller(k) {
+                    Some(r) => {
+                        line += &format!(",{},{},{}", r.status.name(), opt(r.cct), opt(r.unstable_from));
+                    }
+                    None => line += ",,,",
+                }
+            }
+            if self.has_margin() {
+                line += &format!(",{}", opt(self.margin(row)));
+            }
+            writeln!(w, "{line},{}", csv_field(&row.note()))?;
+        }
+        Ok(())
+    }
+
+    /// The table of the command line, ranked ([`Screening::ranked`]): per contingency the
+    /// circuit, the faulted bus, each controller's CCT (s; `>=` at the upper bound, `none`
+    /// unstable without fault, `failed`, `-` not studied), the margin and the note.
+    pub fn write_table<W: Write>(&self, mut w: W) -> io::Result<()> {
+        let controllers = &self.identity.controllers;
+        let mut header = format!("{:>4} {:<14} {:<4} {:<8}", "rank", "circuit", "end", "bus");
+        for c in controllers {
+            header += &format!(" {:>12}", format!("{c} s"));
+        }
+        if self.has_margin() {
+            header += &format!(" {:>9}", "margin s");
+        }
+        writeln!(w, "{header}  note")?;
+        for (rank, row) in self.ranked().into_iter().enumerate() {
+            let c = &row.contingency;
+            let mut line = format!("{:>4} {:<14} {:<4} {:<8}", rank + 1, c.line, c.end.name(), c.bus);
+            for k in 0..controllers.len() {
+                line += &format!(" {:>12}", cell(row.controller(k)));
+            }
+            if self.has_margin() {
+                let m = self
+                    .margin(row)
+                    .map_or_else(|| "-".into(), |m| format!("{m:+.4}"));
+                line += &format!(" {m:>9}");
+            }
+            writeln!(w, "{line}  {}", row.note())?;
+        }
+        Ok(())
+    }
+
+    /// `n studied, k islanding, …`: the count of each outcome.
+    pub fn summary(&self) -> String {
+        let count = |f: fn(&Outcome) -> bool| self.rows.iter().filter(|r| f(&r.outcome)).count();
+        format!(
+            "{} contingencies: {} studied, {} islanding, {} at an infinite bus",
+            self.rows.len(),
+            count(|o| matches!(o, Outcome::Studied { .. })),
+            count(|o| matches!(o, Outcome::Islanding(_))),
+            count(|o| matches!(o, Outcome::InfiniteBus)),
+        )
+    }
+}
+
+/// A table cell: the CCT to 4 decimals, or what stands in its place.
+fn cell(c: Option<&ControllerCct>) -> String {
+    let Some(c) = c else {
+        return "-".into();
+    };
+    match (c.status, c.cct) {
+        (Status::Found, Some(v)) => format!("{v:.4}"),
+        (Status::AtLeastUpper, Some(v)) => format!(">= {}", Num(v)),
+        (Status::UnstableWithoutFault, _) => "none".into(),
+        (Status::Failed, _) => "failed".into(),
+        _ => "?".into(),
+    }
+}
+
+/// A CSV field, quoted when it holds a comma, a quote or a line break.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Orders rows by index (for [`merge`]).
+fn by_index(a: &Row, b: &Row) -> Ordering {
+    a.contingency.index.cmp(&b.contingency.index)
+}

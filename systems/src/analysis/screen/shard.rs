@@ -1,0 +1,285 @@
+//! Shards of a screening and their merge. Shard `K/N` (1-based `K`) covers the contingencies
+//! `i` with `i mod N = K − 1`: round-robin, so neighbouring circuits (often of one area and of
+//! similar cost) spread over the shards and every shard has `⌊L/N⌋` or `⌈L/N⌉` of the `L`.
+//! [`merge`] checks that the shards are of one screening (equal [`ScreenIdentity`]) and cover
+//! every index exactly once, and returns the rows in list order: the [`Screening`] of one run.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::{Row, ScreenIdentity, Screening, by_index};
+
+/// The `format` of a shard file; a file with another is not merged.
+pub const SHARD_FORMAT: &str = "pgdsl-screen-shard/1";
+
+/// The K-th of N slices of a contingency list (`1 ≤ k ≤ n`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ShardSpec {
+    pub k: usize,
+    pub n: usize,
+}
+
+/// A `--shard` value that is not `K/N` with `1 ≤ K ≤ N`.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("--shard `{given}`: {problem}")]
+pub struct ShardSpecError {
+    pub given: String,
+    pub problem: String,
+}
+
+impl ShardSpec {
+    /// Parses `K/N`.
+    pub fn parse(given: &str) -> Result<Self, ShardSpecError> {
+        let fail = |problem: &str| ShardSpecError {
+            given: given.into(),
+            problem: problem.into(),
+        };
+        let (k, n) = given
+            .split_once('/')
+            .ok_or_else(|| fail("expected K/N, e.g. 2/8 for the second of eight shards"))?;
+        let number = |s: &str, what: &str| {
+            s.trim()
+                .parse::<usize>()
+                .map_err(|_| fail(&format!("{what} `{s}` is not a whole number")))
+        };
+        let (k, n) = (number(k, "K")?, number(n, "N")?);
+        if n == 0 {
+            return Err(fail("N must be at least 1"));
+        }
+        if !(1..=n).contains(&k) {
+            return Err(fail(&format!("K counts from 1 and must lie in 1..={n}, got {k}")));
+        }
+        Ok(Self { k, n })
+    }
+
+    /// The indices of a list of `total` this shard covers, increasing.
+    pub fn indices(&self, total: usize) -> Vec<usize> {
+        (self.k - 1..total).step_by(self.n.max(1)).collect()
+    }
+}
+
+/// A shard file: what screening it belongs to, which indices it covers, their rows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Shard {
+    pub format: String,
+    pub identity: ScreenIdentity,
+    pub shard: ShardSpec,
+    pub indices: Vec<usize>,
+    pub rows: Vec<Row>,
+}
+
+/// Why shards do not merge into one screening. `file` is the label the caller gave the
+/// shard (its path).
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum MergeError {
+    #[error("no shard files given")]
+    NoShards,
+    #[error("{file}: not a screening shard (format `{found}`, expected `{SHARD_FORMAT}`)")]
+    Format { file: String, found: String },
+    #[error("{file}: a shard of another screening than {first}: `{field}` differs ({theirs} against {ours})")]
+    Mismatch {
+        file: String,
+        first: String,
+        field: &'static str,
+        theirs: String,
+        ours: String,
+    },
+    #[error("{file}: {problem}")]
+    Inconsistent { file: String, problem: String },
+    #[error(
+        "the shards do not cover the {total} contingencies exactly once: {}",
+        coverage(missing, duplicate)
+    )]
+    Coverage {
+        total: usize,
+        missing: Vec<usize>,
+        /// Indices covered more than once, with the files covering them.
+        duplicate: Vec<(usize, Vec<String>)>,
+    },
+}
+
+/// `missing 3, 7–9; index 4 twice (a.json, b.json)`, the first few of each.
+fn coverage(missing: &[usize], duplicate: &[(usize, Vec<String>)]) -> String {
+    const SHOWN: usize = 10;
+    let mut parts = Vec::new();
+    if !missing.is_empty() {
+        let more = missing.len().saturating_sub(SHOWN);
+        let mut s = format!(
+            "missing {} index(es): {}",
+            missing.len(),
+            ranges(&missing[..missing.len().min(SHOWN)])
+        );
+        if more > 0 {
+            s += &format!(", … ({more} more)");
+        }
+        parts.push(s);
+    }
+    if !duplicate.is_empty() {
+        let shown: Vec<String> = duplicate
+            .iter()
+            .take(SHOWN)
+            .map(|(i, files)| format!("{i} in {}", files.join(", ")))
+            .collect();
+        let more = duplicate.len().saturating_sub(SHOWN);
+        let mut s = format!(
+            "{} index(es) covered more than once: {}",
+            duplicate.len(),
+            shown.join("; ")
+        );
+        if more > 0 {
+            s += &format!("; … ({more} more)");
+        }
+        parts.push(s);
+    }
+    parts.join("; ")
+}
+
+/// `0, 3–5, 9` of increasing indices.
+fn ranges(v: &[usize]) -> String {
+    let mut out: Vec<String> = Vec::new();
+    let mut k = 0;
+    while k < v.len() {
+        let mut j = k;
+        while j + 1 < v.len() && v[j + 1] == v[j] + 1 {
+            j += 1;
+        }
+        out.push(if j == k {
+            v[k].to_string()
+        } else {
+            format!("{}–{}", v[k], v[j])
+        });
+        k = j + 1;
+    }
+    out.join(", ")
+}
+
+/// The first field in which two identities differ, with both values.
+fn difference(a: &ScreenIdentity, b: &ScreenIdentity) -> Option<(&'static str, String, String)> {
+    let fields: [(&'static str, String, String); 10] = [
+        (
+            "scenario",
+            a.scenario.display().to_string(),
+            b.scenario.display().to_string(),
+        ),
+        ("name", a.name.clone(), b.name.clone()),
+        ("title", a.title.clone(), b.title.clone()),
+        ("fingerprint", a.fingerprint.clone(), b.fingerprint.clone()),
+        ("controllers", a.controllers.join(","), b.controllers.join(",")),
+        ("options", format!("{:?}", a.options), format!("{:?}", b.options)),
+        ("lines", format!("{:?}", a.lines), format!("{:?}", b.lines)),
+        ("t_on_s", a.t_on_s.to_string(), b.t_on_s.to_string()),
+        (
+            "post_clearing_s",
+            a.post_clearing_s.to_string(),
+            b.post_clearing_s.to_string(),
+        ),
+        (
+            "contingencies",
+            a.contingencies.to_string(),
+            b.contingencies.to_string(),
+        ),
+    ];
+    let found = fields.into_iter().find(|(_, x, y)| x != y);
+    // A field added to the identity but not above still keeps unequal shards apart.
+    match found {
+        None if a != b => Some(("identity", format!("{a:?}"), format!("{b:?}"))),
+        found => found,
+    }
+}
+
+/// The screening the shards make up: `shards` are `(label, shard)`, the label naming the
+/// shard in errors. Checks, in order: a shard at all; every shard's format; every identity
+/// equal to the first's; each shard's rows are its indices, in range; every index covered
+/// exactly once.
+pub fn merge(shards: Vec<(String, Shard)>) -> Result<Screening, MergeError> {
+    let Some((first_file, first)) = shards.first() else {
+        return Err(MergeError::NoShards);
+    };
+    let identity = first.identity.clone();
+    let first_file = first_file.clone();
+    let total = identity.contingencies;
+    let mut covered: BTreeMap<usize, Vec<String>> = BTreeMap::new();
+    let mut rows = Vec::with_capacity(total);
+    for (file, shard) in shards {
+        if shard.format != SHARD_FORMAT {
+            return Err(MergeError::Format {
+                file,
+                found: shard.format,
+            });
+        }
+        if let Some((field, theirs, ours)) = difference(&shard.identity, &identity) {
+            return Err(MergeError::Mismatch {
+                file,
+                first: first_file,
+                field,
+                theirs,
+                ours,
+            });
+        }
+        let listed: Vec<usize> = shard.rows.iter().map(|r| r.contingency.index).collect();
+        if listed != shard.indices {
+            return Err(MergeError::Inconsistent {
+                file,
+                problem: "its rows are not the indices it lists".into(),
+            });
+        }
+        if let Some(&i) = shard.indices.iter().find(|&&i| i >= total) {
+            return Err(MergeError::Inconsistent {
+                file,
+                problem: format!("index {i} lies beyond the {total} contingencies"),
+            });
+        }
+        for &i in &shard.indices {
+            covered.entry(i).or_default().push(file.clone());
+        }
+        rows.extend(shard.rows);
+    }
+    let missing: Vec<usize> = (0..total).filter(|i| !covered.contains_key(i)).collect();
+    let duplicate: Vec<(usize, Vec<String>)> = covered.into_iter().filter(|(_, f)| f.len() > 1).collect();
+    if !missing.is_empty() || !duplicate.is_empty() {
+        return Err(MergeError::Coverage {
+            total,
+            missing,
+            duplicate,
+        });
+    }
+    rows.sort_by(by_index);
+    Ok(Screening { identity, rows })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ShardSpec, ranges};
+
+    #[test]
+    fn shards_are_round_robin_and_cover_the_list_once() {
+        let total = 10;
+        let mut all: Vec<usize> = (1..=3)
+            .flat_map(|k| ShardSpec { k, n: 3 }.indices(total))
+            .collect();
+        assert_eq!(ShardSpec { k: 1, n: 3 }.indices(total), [0, 3, 6, 9]);
+        assert_eq!(ShardSpec { k: 3, n: 3 }.indices(total), [2, 5, 8]);
+        all.sort();
+        assert_eq!(all, (0..total).collect::<Vec<_>>());
+        // More shards than contingencies: the last shards are empty.
+        assert!(ShardSpec { k: 5, n: 5 }.indices(3).is_empty());
+    }
+
+    #[test]
+    fn shard_specs_parse_or_say_why_not() {
+        assert_eq!(ShardSpec::parse("2/8"), Ok(ShardSpec { k: 2, n: 8 }));
+        for bad in ["0/3", "4/3", "1/0", "3", "a/3", "1/-2"] {
+            assert!(ShardSpec::parse(bad).is_err(), "{bad}");
+        }
+        let e = ShardSpec::parse("0/3").unwrap_err().to_string();
+        assert!(e.contains("counts from 1"), "{e}");
+    }
+
+    #[test]
+    fn index_ranges_are_compact() {
+        assert_eq!(ranges(&[0, 3, 4, 5, 9]), "0, 3–5, 9");
+        assert_eq!(ranges(&[]), "");
+    }
+}
