@@ -9,7 +9,10 @@
 //! - `pgdsl cct <scenario.toml> [--tol S] [--json]` the critical clearing time of the
 //!   scenario's fault for each reading and controller;
 //! - `pgdsl sweep <sweep.toml> [--threads N] [--out DIR] [--json]` a grid over two parameters
-//!   of the stability verdict or the CCT: CSV and a heat map per reading.
+//!   of the stability verdict or the CCT: CSV and a heat map per reading;
+//! - `pgdsl screen <scenario.toml> [--shard K/N] [--json]` the CCT of a fault at each end of
+//!   every circuit, cleared by tripping it: table, CSV, bar chart (`docs/screening.md`), and
+//!   `pgdsl merge <shard.json>...` the shards of a sharded screening joined into one run's outputs.
 //!
 //! `docs/analysis.md` describes the files and every output.
 
@@ -40,6 +43,10 @@ enum Command {
     Cct(cli::cct::CctArgs),
     /// Sweep two parameters of a scenario: stability or CCT, CSV and heat maps.
     Sweep(cli::sweep::SweepArgs),
+    /// Contingency screening: the CCT of a fault at each end of every circuit, tripping it.
+    Screen(cli::screen::ScreenArgs),
+    /// Join the shard files of `pgdsl screen --shard K/N` into the outputs of one run.
+    Merge(cli::merge::MergeArgs),
     /// AC power flow of a MATPOWER `.m` or PSS/E `.raw` network.
     Powerflow(cli::powerflow::PowerflowArgs),
 }
@@ -64,6 +71,8 @@ fn run(command: Command, out: &mut impl Write) -> Result<(), CliError> {
         Command::Simulate(args) => cli::simulate::run(&args, out),
         Command::Cct(args) => cli::cct::run(&args, out),
         Command::Sweep(args) => cli::sweep::run(&args, out),
+        Command::Screen(args) => cli::screen::run(&args, out),
+        Command::Merge(args) => cli::merge::run(&args, out),
         Command::Powerflow(args) => cli::powerflow::run(&args, out),
     }?;
     out.flush()?;

@@ -3,8 +3,10 @@
 
 pub mod cct;
 pub mod design;
+pub mod merge;
 pub mod powerflow;
 mod progress;
+pub mod screen;
 pub mod simulate;
 pub mod sweep;
 
@@ -15,6 +17,7 @@ use pgdsl_suite::plot::PlotError;
 use pgdsl_suite::scenario::ScenarioError;
 pub use pgdsl_suite::scenario::write_file;
 use systems::analysis::AnalysisError;
+use systems::analysis::screen::{MergeError, ScreenError};
 use systems::cases::{Case, CaseError, ControllerKind};
 use systems::design_file::DesignFileError;
 
@@ -33,6 +36,17 @@ pub enum CliError {
     Scenario(#[from] ScenarioError),
     #[error(transparent)]
     Grid(#[from] grid::GridError),
+    #[error(transparent)]
+    Screen(#[from] ScreenError),
+    #[error(transparent)]
+    Merge(#[from] MergeError),
+    #[error("{}: cannot read: {source}", path.display())]
+    Read { path: PathBuf, source: io::Error },
+    #[error("{}: not a shard file of `pgdsl screen --shard`: {source}", path.display())]
+    ShardFile {
+        path: PathBuf,
+        source: serde_json::Error,
+    },
     #[error("cannot encode the report as JSON: {0}")]
     Json(#[from] serde_json::Error),
     /// Writing to standard output.

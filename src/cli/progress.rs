@@ -1,8 +1,8 @@
-//! Progress of a sweep on standard error: before the first cell, how many cells and
-//! simulations it will run; once the first cells are done, the estimated total time from
-//! their timing; then a bar on a terminal, or a line per [`LINE_EVERY_PERCENT`] % when
-//! standard error is a file or a pipe (CI logs, `2> log`), so a run of hours is never
-//! silent.
+//! Progress of a sweep or a screening on standard error: before the first cell (or
+//! contingency), how many it will run and how many simulations; once the first are done, the
+//! estimated total time from their timing; then a bar on a terminal, or a line per
+//! [`LINE_EVERY_PERCENT`] % when standard error is a file or a pipe (CI logs, `2> log`), so a
+//! run of hours is never silent.
 
 use std::io::IsTerminal;
 use std::sync::Mutex;
@@ -16,7 +16,11 @@ const LINE_EVERY_PERCENT: usize = 5;
 
 /// What a sweep will run, for the first line.
 pub struct Plan<'a> {
+    /// `sweep`, `screen`: the first word of every line.
+    pub task: &'a str,
     pub name: &'a str,
+    /// What is counted: singular, plural, either: `("cell", "cells", "cell(s)")`.
+    pub unit: (&'a str, &'a str, &'a str),
     pub cells: usize,
     /// Simulations per cell, at most (1 for a stability sweep; a CCT's scan and bisection).
     pub runs_per_cell: usize,
@@ -25,7 +29,11 @@ pub struct Plan<'a> {
 
 /// The progress of one sweep; [`Progress::cell_done`] may be called from any thread.
 pub struct Progress {
+    /// `sweep <name>` / `screen <name>`.
     name: String,
+    /// The unit counted: plural, and either.
+    units: String,
+    units_either: String,
     total: usize,
     started: Instant,
     done: AtomicUsize,
@@ -44,18 +52,23 @@ impl Progress {
         let runs = if plan.runs_per_cell == 1 {
             format!("{runs} simulation(s)")
         } else {
-            format!("at most {runs} simulations ({} per cell)", plan.runs_per_cell)
+            format!(
+                "at most {runs} simulations ({} per {})",
+                plan.runs_per_cell, plan.unit.0
+            )
         };
+        let name = format!("{} {}", plan.task, plan.name);
         eprintln!(
-            "sweep {}: {} cells, {runs}, on {} thread(s)",
-            plan.name, plan.cells, plan.threads
+            "{name}: {} {}, {runs}, on {} thread(s)",
+            plan.cells, plan.unit.1, plan.threads
         );
         let bar = std::io::stderr().is_terminal().then(|| {
             let bar = ProgressBar::with_draw_target(Some(plan.cells as u64), ProgressDrawTarget::stderr());
             bar.set_style(
-                ProgressStyle::with_template(
-                    "{prefix} [{bar:40}] {pos}/{len} cells, {elapsed} elapsed, ~{eta} left",
-                )
+                ProgressStyle::with_template(&format!(
+                    "{{prefix}} [{{bar:40}}] {{pos}}/{{len}} {}, {{elapsed}} elapsed, ~{{eta}} left",
+                    plan.unit.1
+                ))
                 .unwrap_or_else(|_| ProgressStyle::default_bar())
                 .progress_chars("=> "),
             );
@@ -63,7 +76,9 @@ impl Progress {
             bar
         });
         Progress {
-            name: plan.name.to_string(),
+            name,
+            units: plan.unit.1.to_string(),
+            units_either: plan.unit.2.to_string(),
             total: plan.cells,
             started: Instant::now(),
             done: AtomicUsize::new(0),
@@ -80,9 +95,10 @@ impl Progress {
         if done == self.estimate_at && done < self.total {
             let total = elapsed.mul_f64(self.total as f64 / done as f64);
             self.say(format!(
-                "sweep {}: estimated {} in all (from the first {done} cell(s) in {})",
+                "{}: estimated {} in all (from the first {done} {} in {})",
                 self.name,
                 human(total),
+                self.units_either,
                 human(elapsed)
             ));
         }
@@ -104,9 +120,10 @@ impl Progress {
         *next = (percent / LINE_EVERY_PERCENT + 1) * LINE_EVERY_PERCENT;
         let left = elapsed.mul_f64((self.total - done.min(self.total)) as f64 / done as f64);
         eprintln!(
-            "sweep {}: {done}/{} cells ({percent} %), {} elapsed, ~{} left",
+            "{}: {done}/{} {} ({percent} %), {} elapsed, ~{} left",
             self.name,
             self.total,
+            self.units,
             human(elapsed),
             human(left)
         );

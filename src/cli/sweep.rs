@@ -46,24 +46,30 @@ struct Report<'a> {
     wall_time_s: f64,
 }
 
-pub fn run(args: &SweepArgs, out: &mut impl Write) -> Result<(), CliError> {
+/// The worker threads `--threads` asks for (default: one per core), checked: at least one,
+/// at most [`MAX_THREADS_PER_CORE`] per core.
+pub(super) fn threads(threads: Option<usize>) -> Result<usize, CliError> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    match args.threads {
-        Some(0) => return Err(CliError::Usage("--threads: must be at least 1".into())),
+    match threads {
+        Some(0) => Err(CliError::Usage("--threads: must be at least 1".into())),
         // More threads than a few per core only costs memory and start-up time.
-        Some(n) if n > MAX_THREADS_PER_CORE * cores => {
-            return Err(CliError::Usage(format!(
-                "--threads {n}: at most {} on this machine ({cores} core(s), {MAX_THREADS_PER_CORE} per core)",
-                MAX_THREADS_PER_CORE * cores
-            )));
-        }
-        _ => {}
+        Some(n) if n > MAX_THREADS_PER_CORE * cores => Err(CliError::Usage(format!(
+            "--threads {n}: at most {} on this machine ({cores} core(s), {MAX_THREADS_PER_CORE} per core)",
+            MAX_THREADS_PER_CORE * cores
+        ))),
+        Some(n) => Ok(n),
+        None => Ok(rayon_threads()),
     }
+}
+
+pub fn run(args: &SweepArgs, out: &mut impl Write) -> Result<(), CliError> {
+    let threads = self::threads(args.threads)?;
     let sweep = Sweep::load(&args.file)?;
     output_dir(&args.out)?;
-    let threads = args.threads.unwrap_or_else(rayon_threads);
     let progress = Progress::start(&Plan {
+        task: "sweep",
         name: &sweep.name,
+        unit: ("cell", "cells", "cell(s)"),
         cells: sweep.len(),
         runs_per_cell: runs_per_cell(&sweep),
         threads,

@@ -3,7 +3,8 @@
 //! machines of every run overlaid (e.g. closed loop and open loop), written as PNG and SVG;
 //! and heat maps of parameter sweeps ([`write_heat_map`]): one panel per controller side by
 //! side (closed loop beside open loop), the stable region or the critical clearing time over
-//! two parameters.
+//! two parameters; and bar charts of contingency screenings ([`write_bar_chart`]): a row per
+//! contingency, a bar per controller.
 //!
 //! A run with more than [`MAX_DRAWN`] machines (an imported network) draws only the
 //! [`MAX_DRAWN`] machines of largest angle excursion, over a shaded min–max envelope of all
@@ -24,8 +25,10 @@ use std::borrow::Cow;
 
 use systems::plant::{MachineTrace, Trace};
 
+mod bars;
 mod heat;
 
+pub use bars::{Bar, BarChart, BarRow, write_bar_chart};
 pub use heat::{HeatMap, HeatPanel, HeatScale, write_heat_map};
 
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");

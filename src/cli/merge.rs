@@ -1,0 +1,53 @@
+//! `pgdsl merge <shard.json>... [--out DIR] [--json]`: joins the shard files of
+//! `pgdsl screen --shard K/N` into the outputs of one unsharded run, byte for byte — the
+//! table, `screen.csv`, `screen.png` and (`--json`) `screen.json` — after checking that they
+//! are of one screening and cover every contingency exactly once
+//! (`systems::analysis::screen::merge`).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::Args;
+use systems::analysis::screen::{Shard, merge};
+
+use super::screen::{out_dir, report, write_outputs};
+use super::{CliError, output_dir};
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shard files (`shard-K-of-N.json`), in any order.
+    #[arg(required = true)]
+    shards: Vec<PathBuf>,
+    /// Output directory (default: out/screen/<scenario name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also write screen.json.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: &MergeArgs, out: &mut impl Write) -> Result<(), CliError> {
+    let shards = args
+        .shards
+        .iter()
+        .map(|path| Ok((path.display().to_string(), read(path)?)))
+        .collect::<Result<Vec<_>, CliError>>()?;
+    let screening = merge(shards)?;
+    let dir = out_dir(args.out.as_deref(), &screening.identity.name);
+    output_dir(&dir)?;
+    let written = write_outputs(&screening, &dir, args.json)?;
+    report(out, &screening, &written)?;
+    writeln!(out, "merged from {} shard file(s)", args.shards.len())?;
+    Ok(())
+}
+
+fn read(path: &PathBuf) -> Result<Shard, CliError> {
+    let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
+        path: path.clone(),
+        source,
+    })?;
+    serde_json::from_str(&text).map_err(|source| CliError::ShardFile {
+        path: path.clone(),
+        source,
+    })
+}
