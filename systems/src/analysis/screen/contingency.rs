@@ -118,10 +118,10 @@ pub fn contingencies(network: &Network, lines: &[LineId]) -> Vec<Contingency> {
         .collect()
 }
 
-/// What tripping a circuit cuts off: the buses outside the main island and the machines on
-/// them. The main island is the one with the most infinite buses, then machines, then buses
-/// (then the lowest-numbered bus): with an infinite bus the grid side, otherwise the side
-/// that carries most of the generation.
+/// What tripping a circuit cuts off: the buses on the far side of it from the main island
+/// and the machines on them. Of the two islands the circuit joined, the main one has the
+/// more infinite buses, then machines, then buses (then the lowest-numbered bus): with an
+/// infinite bus the grid side, otherwise the side that carries most of the generation.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Islanding {
     pub cut_off: Vec<String>,
@@ -129,31 +129,28 @@ pub struct Islanding {
 }
 
 /// The buses cut off when circuit `tripped` opens (every other circuit in service), or
-/// `None` when the network stays connected.
+/// `None` when its two ends stay connected. Islands the intact network already has are not
+/// the trip's doing and do not count.
 pub fn islanding(network: &Network, machines: &[MachineData], tripped: LineId) -> Option<Islanding> {
+    let line = network.line(tripped)?;
     let islands = islands(network, tripped);
-    if islands.len() < 2 {
+    let of = |bus: BusId| islands.iter().position(|i| i.contains(&bus));
+    let (a, b) = (of(line.from)?, of(line.to)?);
+    if a == b {
         return None;
     }
-    let infinite = |island: &[BusId]| {
-        island
+    let key = |k: usize| {
+        let island = &islands[k];
+        let infinite = island
             .iter()
             .filter(|b| matches!(network.buses()[b.0].kind, BusKind::Infinite { .. }))
-            .count()
-    };
-    let on = |island: &[BusId]| machines.iter().filter(|m| island.contains(&m.bus)).count();
-    let main = islands
-        .iter()
-        .enumerate()
+            .count();
+        let on = machines.iter().filter(|m| island.contains(&m.bus)).count();
         // Islands are found from the lowest bus up, so the earlier index wins a tie.
-        .max_by_key(|(k, i)| (infinite(i), on(i), i.len(), std::cmp::Reverse(*k)))
-        .map_or(0, |(k, _)| k);
-    let mut cut: Vec<BusId> = islands
-        .iter()
-        .enumerate()
-        .filter(|(k, _)| *k != main)
-        .flat_map(|(_, i)| i.iter().copied())
-        .collect();
+        (infinite, on, island.len(), std::cmp::Reverse(k))
+    };
+    let cut_island = if key(a) >= key(b) { b } else { a };
+    let mut cut = islands[cut_island].clone();
     cut.sort();
     Some(Islanding {
         cut_off: cut.iter().map(|b| network.buses()[b.0].name.clone()).collect(),
