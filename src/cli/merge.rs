@@ -5,7 +5,7 @@
 //! (`systems::analysis::screen::merge`).
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 use systems::analysis::screen::{Shard, merge};
@@ -41,13 +41,13 @@ pub fn run(args: &MergeArgs, out: &mut impl Write) -> Result<(), CliError> {
     Ok(())
 }
 
-fn read(path: &PathBuf) -> Result<Shard, CliError> {
+fn read(path: &Path) -> Result<Shard, CliError> {
     let text = std::fs::read_to_string(path).map_err(|source| CliError::Read {
-        path: path.clone(),
+        path: path.to_path_buf(),
         source,
     })?;
     serde_json::from_str(&text).map_err(|source| CliError::ShardFile {
-        path: path.clone(),
+        path: path.to_path_buf(),
         source,
     })
 }
