@@ -32,7 +32,6 @@ pub use contingency::{
 };
 pub use shard::{MergeError, SHARD_FORMAT, Shard, ShardSpec, ShardSpecError, merge};
 
-use std::cmp::Ordering;
 use std::io;
 use std::path::{Path, PathBuf};
 
@@ -481,9 +480,4 @@ fn fingerprint(case: &Case) -> Result<String, ScreenError> {
         eat(&bytes);
     }
     Ok(format!("{h:016x}"))
-}
-
-/// Orders rows by index (for [`merge`]).
-fn by_index(a: &Row, b: &Row) -> Ordering {
-    a.contingency.index.cmp(&b.contingency.index)
 }

@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::{Row, ScreenIdentity, Screening, by_index};
+use super::{Row, ScreenIdentity, Screening};
 
 /// The `format` of a shard file; a file with another is not merged.
 pub const SHARD_FORMAT: &str = "pgdsl-screen-shard/1";
@@ -245,7 +245,7 @@ pub fn merge(shards: Vec<(String, Shard)>) -> Result<Screening, MergeError> {
             duplicate,
         });
     }
-    rows.sort_by(by_index);
+    rows.sort_by_key(|r| r.contingency.index);
     Ok(Screening { identity, rows })
 }
 
