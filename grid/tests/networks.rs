@@ -513,3 +513,20 @@ fn a_malformed_raw_file_names_line_and_field() {
     let (line, field, text) = parse_error(&path);
     assert_eq!((line, field.as_str()), (37, "X1-2"), "{text}");
 }
+
+/// The shipped typical data of ACTIVSg2000 are what `grid::typical` writes, and read back as
+/// one GENROU machine per in-service generator with the rating's row of the table.
+#[test]
+fn activsg2000_typical_data_are_what_the_rule_writes() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/networks/matpower");
+    let network = grid::read_network(root.join("case_ACTIVSg2000.m")).unwrap();
+    let shipped = std::fs::read_to_string(root.join("case_ACTIVSg2000_typical.dyr")).unwrap();
+    assert_eq!(
+        grid::typical::typical_dyr(&network, "case_ACTIVSg2000.m"),
+        shipped
+    );
+    let dyr = grid::dyr::parse_dyr(&shipped, &root.join("case_ACTIVSg2000_typical.dyr")).unwrap();
+    assert_eq!(dyr.machines.len(), network.generators.len());
+    assert_eq!(network.generators.len(), 432);
+    assert!(dyr.unused.is_empty());
+}

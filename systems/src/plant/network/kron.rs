@@ -42,7 +42,7 @@ impl ReducedNetwork {
 /// LU factorization is a general one with partial pivoting, so phase shifters reduce as well.
 ///
 /// A network's `Y_ee` is sparse (a bus has a few neighbours), so beyond
-/// [`SPARSE_ELIMINATION`] eliminated nodes the factorization is a sparse LU (faer's) and
+/// 200 eliminated nodes (`SPARSE_ELIMINATION`) the factorization is a sparse LU (faer's) and
 /// `Y_ke` is applied by its non-zeros: for ACTIVSg2000 (1,568 buses eliminated onto 432
 /// machines) that is milliseconds, where the dense LU takes tens of seconds.
 pub fn kron_reduce(
