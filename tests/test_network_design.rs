@@ -3,9 +3,9 @@
 
 use std::process::{Command, Output};
 
-use systems::analysis::{CctOptions, CctStatus, case_cct, prepare, simulate_case};
+use systems::analysis::{CctOptions, CctStatus, Prepared, Run, case_cct, prepare, simulate_case};
 use systems::cases::{Case, ControllerKind, LineReading};
-use systems::design_file::{ControlLoop, PAPER_EXCITATION, PAPER_STEAM_VALVE};
+use systems::design_file::{ControlLoop, DesignedLoop, PAPER_EXCITATION, PAPER_STEAM_VALVE};
 use systems::imported::{ImportOptions, Imported};
 use systems::network_design::bounds::{
     BoundAssumptions, Coupling, Exchange, Topologies, bound_constants, exchange_bounds,
@@ -26,6 +26,18 @@ fn pgdsl(args: &[&str]) -> Output {
 
 fn round4(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| (x * 1e4).round() / 1e4).collect()
+}
+
+/// A shipped network scenario's derived-law run and open-loop run (the derived law with its
+/// trace when `trace`), with what they were run from.
+fn closed_and_open(scenario: &str, trace: bool) -> (Case, Prepared, Option<DesignedLoop>, Run, Run) {
+    let case = Case::load(root().join(scenario)).unwrap();
+    let prepared = prepare(&case, LineReading::Single).unwrap();
+    let design = systems::analysis::design(&case, &case.controller.run).unwrap();
+    let closed = simulate_case(&case, &prepared, ControllerKind::Derived, design.as_ref(), trace).unwrap();
+    let open = simulate_case(&case, &prepared, ControllerKind::OpenLoop, None, false).unwrap();
+    assert!(closed.metrics.stable, "{}", closed.metrics.verdict());
+    (case, prepared, design, closed, open)
 }
 
 /// The paper's two-machine network: both machines are coupled in every topology of the study
@@ -142,12 +154,7 @@ fn the_shipped_designs_are_what_the_command_writes() {
 /// scenario's fault that the open loop loses.
 #[test]
 fn npcc_closed_loop_holds_what_the_open_loop_loses() {
-    let case = Case::load(root().join("data/scenarios/npcc_excitation.toml")).unwrap();
-    let prepared = prepare(&case, LineReading::Single).unwrap();
-    let design = systems::analysis::design(&case, &case.controller.run).unwrap();
-    let closed = simulate_case(&case, &prepared, ControllerKind::Derived, design.as_ref(), false).unwrap();
-    let open = simulate_case(&case, &prepared, ControllerKind::OpenLoop, None, false).unwrap();
-    assert!(closed.metrics.stable, "{}", closed.metrics.verdict());
+    let (case, _, _, _, open) = closed_and_open("data/scenarios/npcc_excitation.toml", false);
     let name = |k: usize| case.machines[k].name.clone();
     assert_eq!(open.metrics.verdict_naming(name), "lost 26_1 5.145s");
 }
@@ -185,12 +192,8 @@ fn ieee39_bounds_cover_the_own_speed_term() {
 /// covers the nine designed machines by name.
 #[test]
 fn ieee39_closed_loop_holds_what_the_open_loop_loses() {
-    let case = Case::load(root().join("data/scenarios/ieee39_excitation.toml")).unwrap();
-    let prepared = prepare(&case, LineReading::Single).unwrap();
-    let design = systems::analysis::design(&case, &case.controller.run).unwrap();
-    let closed = simulate_case(&case, &prepared, ControllerKind::Derived, design.as_ref(), true).unwrap();
-    let open = simulate_case(&case, &prepared, ControllerKind::OpenLoop, None, false).unwrap();
-    assert!(closed.metrics.stable, "{}", closed.metrics.verdict());
+    let (case, prepared, design, closed, open) =
+        closed_and_open("data/scenarios/ieee39_excitation.toml", true);
     // The figures docs/networks.md and the README quote.
     let name = |k: usize| case.machines[k].name.clone();
     assert_eq!(open.metrics.verdict_naming(name), "lost 36_1 1.554s");

@@ -264,16 +264,14 @@ fn write_table(
         } else {
             format!("{:>17.3}", sum(g_sin))
         };
-        let gains = match (&s.gains, &s.jacobian) {
-            (Some(g), _) => {
-                g.0.iter()
-                    .map(|(_, v)| format!("{v:.4e}"))
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            }
-            (None, Some(j)) => format!("{j:?}"),
-            (None, None) => String::new(),
-        };
+        // A linear law's gains, or a nonlinear law's gradient at the origin.
+        let named = s.gains.as_ref().or(s.jacobian.as_ref().map(|j| &j.components));
+        let gains = named.map_or_else(String::new, |g| {
+            g.0.iter()
+                .map(|(_, v)| format!("{v:.4e}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        });
         writeln!(
             out,
             "{:<10} {p_max:>9.4} {q_max:>9.4} {bounds:>17} {:>12.4e}  {gains}",
