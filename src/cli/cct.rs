@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
+use rayon::prelude::*;
 use serde::Serialize;
 use systems::analysis::{Cct, CctOptions, CctStatus, Reclosing, case_cct, design, prepare};
 use systems::cases::{Case, ControllerKind, LineReading};
@@ -79,20 +80,33 @@ pub fn run(args: &CctArgs, out: &mut impl Write) -> Result<(), CliError> {
     if let Some((option, problem)) = options.problem() {
         return Err(CliError::Usage(format!("--{option}: {problem}")));
     }
-    let mut rows = Vec::new();
-    for &reading in &case.readings {
-        let prepared = prepare(&case, reading)?;
-        for &controller in &case.controller.run {
+    // Every (reading, controller) search at once: a search's bisection is sequential, so
+    // running them side by side keeps both cores busy. Results (and the first error) are
+    // taken in table order, whatever finishes first.
+    let prepared: Vec<_> = case
+        .readings
+        .iter()
+        .map(|&reading| prepare(&case, reading))
+        .collect::<Result<_, _>>()?;
+    let jobs: Vec<_> = prepared
+        .iter()
+        .flat_map(|p| case.controller.run.iter().map(move |&kind| (p, kind)))
+        .collect();
+    let rows = jobs
+        .par_iter()
+        .map(|&(prepared, controller)| {
             let started = Instant::now();
-            let cct = case_cct(&case, &prepared, controller, design.as_ref(), &options)?;
-            rows.push(Row {
-                reading,
+            let cct = case_cct(&case, prepared, controller, design.as_ref(), &options)?;
+            Ok(Row {
+                reading: prepared.study.reading,
                 controller,
                 cct,
                 wall_time_s: started.elapsed().as_secs_f64(),
-            });
-        }
-    }
+            })
+        })
+        .collect::<Vec<Result<Row, CliError>>>()
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?;
     let nominal_duration_s = case.fault.as_ref().map(|f| f.t_open - f.t_on);
     if args.json {
         let report = Report {

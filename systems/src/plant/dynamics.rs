@@ -49,8 +49,56 @@ pub fn machine_derivative(
     omega0: f64,
     saturation_on: bool,
 ) -> ([f64; STATES_PER_MACHINE], ValveMotion) {
+    let mut dx = [0.0; STATES_PER_MACHINE];
+    let motion = machine_derivative_into(
+        m,
+        &MachineRates::new(m, omega0),
+        s,
+        el,
+        drive,
+        saturation_on,
+        &mut dx,
+    );
+    (dx, motion)
+}
+
+/// The parameter-only factors of (2) and (5), divided out once per plant: every quotient is
+/// the very expression [`machine_derivative`] would evaluate, so the derivative is the same
+/// to the bit; the divisions that remain divide a state-dependent numerator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct MachineRates {
+    /// `D/2H` of (2).
+    damping: f64,
+    /// `ω0/2H` of (2).
+    acceleration: f64,
+    /// `K_e/(R ω0)` of (5).
+    droop: f64,
+}
+
+impl MachineRates {
+    pub fn new(m: &MachineData, omega0: f64) -> Self {
+        Self {
+            damping: m.d / (2.0 * m.h),
+            acceleration: omega0 / (2.0 * m.h),
+            droop: m.k_e / (m.r * omega0),
+        }
+    }
+}
+
+/// [`machine_derivative`] with the plant's [`MachineRates`] of `m`, written straight into the
+/// machine's slots of the state derivative (a returned array, copied there, cost a
+/// store-forwarding stall per machine in every evaluation).
+pub(crate) fn machine_derivative_into(
+    m: &MachineData,
+    rates: &MachineRates,
+    s: &MachineState,
+    el: &Electrical,
+    drive: &MachineDrive,
+    saturation_on: bool,
+    dx: &mut [f64; STATES_PER_MACHINE],
+) -> ValveMotion {
     let delta_dot = s.omega;
-    let omega_dot = -(m.d / (2.0 * m.h)) * s.omega + (omega0 / (2.0 * m.h)) * (s.p_m - el.p_e) + drive.d;
+    let omega_dot = -rates.damping * s.omega + rates.acceleration * (s.p_m - el.p_e) + drive.d;
     let e_q = s.e_q_prime + (m.x_d - m.x_d_prime) * el.i_d;
     let e_q_prime_dot = (drive.e_f - e_q - m.saturation_value(s.e_q_prime, saturation_on)) / m.t_d0;
     let (p_m_dot, x_e_dot, motion) = match drive.turbine {
@@ -59,7 +107,7 @@ pub fn machine_derivative(
             let lim = &m.valve_limits;
             let x_e_seen = s.x_e.clamp(lim.x_e_min, lim.x_e_max);
             let p_m_dot = (-s.p_m + m.k_m * x_e_seen) / m.t_m;
-            let free = (-(m.k_e / (m.r * omega0)) * s.omega - s.x_e + p_c) / m.t_e;
+            let free = (-rates.droop * s.omega - s.x_e + p_c) / m.t_e;
             let (x_e_dot, rate_limited, at_stop) = lim.apply_motion(s.x_e, free);
             (
                 p_m_dot,
@@ -71,5 +119,6 @@ pub fn machine_derivative(
             )
         }
     };
-    ([delta_dot, omega_dot, e_q_prime_dot, p_m_dot, x_e_dot], motion)
+    *dx = [delta_dot, omega_dot, e_q_prime_dot, p_m_dot, x_e_dot];
+    motion
 }

@@ -1,7 +1,7 @@
 //! The assembled plant: network + machines + `ω0`, and the model right-hand side
 //! (1)–(13) for any number of machines and infinite buses.
 
-use super::dynamics::{MachineDrive, ValveMotion, machine_derivative};
+use super::dynamics::{MachineDrive, MachineRates, ValveMotion, machine_derivative_into};
 use super::electrical::{Electrical, machine_electrical};
 use super::error::{NetworkError, PlantError};
 use super::machine::MachineData;
@@ -18,6 +18,8 @@ pub struct Plant {
     saturation: bool,
     attachments: Vec<MachineAttachment>,
     x_d_prime: Vec<f64>,
+    /// The parameter-only factors of (2) and (5), one entry per machine.
+    rates: Vec<MachineRates>,
 }
 
 impl Plant {
@@ -47,6 +49,7 @@ impl Plant {
             })
             .collect();
         let x_d_prime = machines.iter().map(|m| m.x_d_prime).collect();
+        let rates = machines.iter().map(|m| MachineRates::new(m, omega0)).collect();
         Ok(Self {
             network,
             machines,
@@ -54,6 +57,7 @@ impl Plant {
             saturation: true,
             attachments,
             x_d_prime,
+            rates,
         })
     }
 
@@ -190,11 +194,11 @@ impl Plant {
         dx: &mut [f64],
         motion: &mut [ValveMotion],
     ) {
-        for (i, m) in self.machines.iter().enumerate() {
+        let slots = dx.chunks_exact_mut(STATES_PER_MACHINE);
+        for (i, ((m, rates), slot)) in self.machines.iter().zip(&self.rates).zip(slots).enumerate() {
             let s = MachineState::read(x, i);
-            let (d, mo) = machine_derivative(m, &s, &el[i], &drives[i], self.omega0, self.saturation);
-            dx[i * STATES_PER_MACHINE..(i + 1) * STATES_PER_MACHINE].copy_from_slice(&d);
-            motion[i] = mo;
+            let slot: &mut [f64; STATES_PER_MACHINE] = slot.try_into().expect("a whole machine's slots");
+            motion[i] = machine_derivative_into(m, rates, &s, &el[i], &drives[i], self.saturation, slot);
         }
     }
 

@@ -12,6 +12,8 @@ pub struct Saturation {
     a: f64,
     b: f64,
     n: f64,
+    /// `b/a`, divided once.
+    b_over_a: f64,
     /// `n` is a whole number (up to [`MAX_POWI`]): the powers are `powi`, else `exp(n ln|E|)`.
     integral: bool,
 }
@@ -53,6 +55,7 @@ impl Saturation {
             a,
             b,
             n,
+            b_over_a: b / a,
             integral: n.fract() == 0.0 && n <= MAX_POWI,
         })
     }
@@ -71,12 +74,12 @@ impl Saturation {
 
     /// `S(E'_q)`, eq. (96)–(97).
     pub fn value(&self, e_q_prime: f64) -> f64 {
-        (self.b / self.a) * e_q_prime.signum() * abs_pow(e_q_prime, self.n, self.integral)
+        self.b_over_a * e_q_prime.signum() * abs_pow(e_q_prime, self.n, self.integral)
     }
 
     /// `dS/dE'_q = n (b/a) |E'_q|^(n−1)`.
     pub fn derivative(&self, e_q_prime: f64) -> f64 {
-        self.n * (self.b / self.a) * abs_pow(e_q_prime, self.n - 1.0, self.integral)
+        self.n * self.b_over_a * abs_pow(e_q_prime, self.n - 1.0, self.integral)
     }
 }
 

@@ -256,14 +256,17 @@ impl Segment<'_> {
                 turbine,
                 d: self.d[i],
             };
-            inputs[i] = Inputs {
-                e_f_command,
-                e_f,
-                field_clipped,
-                p_c_command: p_c_cmd.unwrap_or(p_c),
-                p_c,
-                p_c_clipped,
-            };
+            // Only a trace row reads the inputs back.
+            if full {
+                inputs[i] = Inputs {
+                    e_f_command,
+                    e_f,
+                    field_clipped,
+                    p_c_command: p_c_cmd.unwrap_or(p_c),
+                    p_c,
+                    p_c_clipped,
+                };
+            }
         }
         self.plant.derivatives_into(el, x, drives, dx, motion);
         if let Some(k) = dx.iter().position(|v| !v.is_finite()) {
