@@ -3,6 +3,8 @@
 //! - one evaluation of the excitation law (49) and of the steam-valve law (84) of the paper's
 //!   design files, gen 1, over a fixed set of states in the peer harness's ranges, through
 //!   `dyn Subsystem` and typed;
+//! - one evaluation of the reheat steam-valve law (`systems/src/models/reheat.rs`, r = 3), gen 1,
+//!   through `dyn Subsystem` and typed, on the paper's steam-valve machines with T_RH = 7 s;
 //! - one paper case (case 2, derived law, single reading, 6 s, trace recorded and not);
 //! - the CCT of case 2's fault under the derived law (the scan and bisection of `pgdsl cct`);
 //! - a 5×5 CCT sweep of case 3 over the fault location and the loading, derived law and open
@@ -12,10 +14,13 @@
 //! bench_peers -- DIR` (docs/performance.md).
 
 use divan::{Bencher, black_box};
+use pgdsl::{Designed, Subsystem, interconnect};
 use systems::analysis::{CctOptions, Prepared, Sweep, case_cct, design, prepare, simulate_case};
 use systems::cases::{Case, ControllerKind, LineReading, paper_case};
-use systems::controllers::paper_design;
+use systems::controllers::{paper_design, paper_design_file};
 use systems::design_file::{ControlLoop, DesignedLoop};
+use systems::models::SteamValve;
+use systems::models::reheat::{self, ReheatSteamValve, ReheatSteamValveBounds, ReheatSteamValveParams};
 
 fn main() {
     divan::main();
@@ -39,8 +44,12 @@ fn states(ranges: &[(f64, f64)]) -> Vec<Vec<f64>> {
 
 fn law_bench(bencher: Bencher, control_loop: ControlLoop, ranges: &[(f64, f64)]) {
     let designed: DesignedLoop = paper_design(control_loop).expect("the paper's design file designs");
+    dyn_law_bench(bencher, designed.controllers()[0], ranges);
+}
+
+/// One evaluation of `law` through `dyn Subsystem` on a slice, over [`states`] in `ranges`.
+fn dyn_law_bench(bencher: Bencher, law: &dyn Subsystem, ranges: &[(f64, f64)]) {
     let x = states(ranges);
-    let law = designed.controllers()[0];
     let mut k = 0;
     bencher.bench_local(|| {
         k = (k + 1) % x.len();
@@ -104,6 +113,52 @@ fn steam_valve_law_typed(bencher: Bencher) {
         &[(-2.5, 2.5), (-3.0, 3.0), (0.0, 1.2), (0.0, 1.2)],
         |x: &[f64; 4]| c.control(x),
     );
+}
+
+/// The reheater time constant T_RH (s) of the reheat loop's reference case
+/// (`systems/src/models/reheat.rs`, `tests/common/mod.rs`'s `reheat_n`).
+const T_RH: f64 = 7.0;
+
+/// The states of the reheat law, `[δ − δ0, ω, ΔP_m, ΔP_HP, ΔX_e]`: the steam-valve ranges, with
+/// the high-pressure stage's power in the range of `P_m`.
+const REHEAT_RANGES: [(f64, f64); 5] = [(-2.5, 2.5), (-3.0, 3.0), (0.0, 1.2), (0.0, 1.2), (0.0, 1.2)];
+
+/// The reheat loop's design. No design file ships for it (a design file names only the
+/// excitation or the steam-valve loop), so it is built the way the tests build it
+/// (`tests/common/mod.rs`, `reheat_n`): each steam-valve machine with a reheater of T_RH = 7 s,
+/// `reheat::paper_design()` and the steam-valve bounds `g_sin`. The machines and bounds are
+/// those of `data/design/paper_steam_valve.toml` (Table 1, (101)); `reheat_n(2)` scales gen 2
+/// a little, gen 1, the one timed, is the same row.
+fn reheat_design() -> Designed<ReheatSteamValve> {
+    let file = paper_design_file(ControlLoop::SteamValve).expect("the paper's design file loads");
+    let inputs: Vec<_> = file
+        .inputs::<SteamValve>()
+        .expect("the steam-valve machines")
+        .into_iter()
+        .map(|(p, _, b)| {
+            (
+                ReheatSteamValveParams::with_reheater(&p, T_RH),
+                reheat::paper_design(),
+                ReheatSteamValveBounds { g_sin: b.g_sin },
+            )
+        })
+        .collect();
+    interconnect::<ReheatSteamValve>(&inputs).expect("the reheat loop designs")
+}
+
+/// One evaluation of the reheat steam-valve law, gen 1.
+#[divan::bench]
+fn reheat_law(bencher: Bencher) {
+    let designed = reheat_design();
+    dyn_law_bench(bencher, &designed.controllers[0], &REHEAT_RANGES);
+}
+
+/// The reheat steam-valve law, gen 1, typed.
+#[divan::bench]
+fn reheat_law_typed(bencher: Bencher) {
+    let designed = reheat_design();
+    let c = &designed.controllers[0];
+    typed_law_bench(bencher, &REHEAT_RANGES, |x: &[f64; 5]| c.control(x));
 }
 
 /// Case 2 with its derived design, prepared for the single reading.
