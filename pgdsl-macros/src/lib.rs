@@ -18,6 +18,9 @@ mod share;
 mod sym;
 mod synth;
 
+// The models of `systems` as macro input; `benches/expansion.rs` includes it by path.
+#[cfg(test)]
+mod models;
 #[cfg(test)]
 mod tests;
 

@@ -7,9 +7,10 @@ use std::time::Instant;
 use proc_macro2::TokenStream;
 use quote::quote;
 
+use super::growth_variant;
 use super::limits::first_error;
-use super::{growth_variant, model_invocations};
 use crate::check::budget::{DEFAULT_OPS, ESTIMATE_SLACK};
+use crate::models::model_invocations;
 
 /// (the budget's estimate before sharing, emitted operations) of a declaration.
 fn estimate_and_ops(input: TokenStream) -> (usize, usize) {

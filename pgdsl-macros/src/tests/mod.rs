@@ -5,42 +5,7 @@ use proc_macro2::TokenStream;
 use quote::quote;
 
 use crate::expand::{expand, pretty};
-
-/// Every `backstepping! { … }` invocation in the model files of `systems`,
-/// as (system name, macro input): the tests expand the real models, not copies.
-pub fn model_invocations() -> Vec<(String, TokenStream)> {
-    use proc_macro2::TokenTree;
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../systems/src/models");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .expect("systems/src/models")
-        .map(|e| e.expect("dir entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "rs"))
-        .collect();
-    files.sort();
-    let mut out = Vec::new();
-    for file in files {
-        let text = std::fs::read_to_string(&file).expect("readable");
-        let tokens: Vec<TokenTree> = text.parse::<TokenStream>().expect("lexes").into_iter().collect();
-        for w in tokens.windows(3) {
-            if let (TokenTree::Ident(i), TokenTree::Punct(p), TokenTree::Group(g)) = (&w[0], &w[1], &w[2])
-                && i == "backstepping"
-                && p.as_char() == '!'
-            {
-                let system: crate::ast::System = syn::parse2(g.stream()).expect("a model parses");
-                out.push((system.name.to_string(), g.stream()));
-            }
-        }
-    }
-    out
-}
-
-pub fn model(name: &str) -> TokenStream {
-    model_invocations()
-        .into_iter()
-        .find(|(n, _)| n == name)
-        .unwrap_or_else(|| panic!("no model `{name}` in systems/src/models"))
-        .1
-}
+use crate::models::{model, model_invocations};
 
 fn expanded(input: TokenStream) -> String {
     pretty(&expand(input))
