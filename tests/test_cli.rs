@@ -2,27 +2,11 @@
 //! its JSON, and its errors (non-zero exit, the file and key named, no panic).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use serde_json::Value;
 
-fn pgdsl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pgdsl"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = pgdsl(args);
-    let (out, err) = (
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr),
-    );
-    assert!(o.status.success(), "pgdsl {args:?} failed:\n{err}\n{out}");
-    out.into_owned()
-}
+mod common;
+use common::cli::{ok, pgdsl};
 
 fn json(args: &[&str]) -> Value {
     serde_json::from_str(&ok(args)).expect("valid JSON")

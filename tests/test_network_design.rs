@@ -1,8 +1,6 @@
 //! The decentralized design of a whole network: the bounds (18)–(25) from the network, the
 //! design file `pgdsl design --network` writes, and that file on the plant (`docs/networks.md`).
 
-use std::process::{Command, Output};
-
 use systems::analysis::{CctOptions, CctStatus, Prepared, Run, case_cct, prepare, simulate_case};
 use systems::cases::{Case, ControllerKind, LineReading};
 use systems::design_file::{ControlLoop, DesignedLoop, PAPER_EXCITATION, PAPER_STEAM_VALVE};
@@ -12,16 +10,11 @@ use systems::network_design::bounds::{
 };
 use systems::network_design::{NetworkDesignError, NetworkDesignOptions, design_network};
 
+mod common;
+use common::cli::pgdsl;
+
 fn root() -> std::path::PathBuf {
     env!("CARGO_MANIFEST_DIR").into()
-}
-
-fn pgdsl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pgdsl"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("the binary runs")
 }
 
 fn round4(v: &[f64]) -> Vec<f64> {

@@ -1,26 +1,9 @@
 //! `pgdsl powerflow`: the table, the JSON, the `.dyr` report beside a `.raw`, and the errors.
 
-use std::process::{Command, Output};
-
 use serde_json::Value;
 
-fn pgdsl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pgdsl"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = pgdsl(args);
-    assert!(
-        o.status.success(),
-        "pgdsl {args:?} failed:\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+mod common;
+use common::cli::{ok, pgdsl};
 
 #[test]
 fn json_of_case39_holds_the_stored_solution() {

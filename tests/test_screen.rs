@@ -5,11 +5,13 @@
 //! that refuse, naming the missing or duplicate indices or the differing option.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use systems::analysis::screen::{End, MergeError, Outcome, Shard, ShardSpec, Status, merge};
 use systems::analysis::{Screen, ScreenError, ScreenOptions};
 use systems::cases::Case;
+
+mod common;
+use common::cli::{ok, pgdsl};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -156,24 +158,6 @@ fn a_selection_that_matches_no_circuit_names_the_pattern() {
         text.contains("case2.toml") && text.contains("`4-*` matches no circuit"),
         "{text}"
     );
-}
-
-fn pgdsl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pgdsl"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("the binary runs")
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = pgdsl(args);
-    let (out, err) = (
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr),
-    );
-    assert!(o.status.success(), "pgdsl {args:?} failed:\n{err}\n{out}");
-    out.into_owned()
 }
 
 /// A fresh scratch directory for one test.

@@ -2,6 +2,7 @@
 //! and the generic gradient and dissipation checks (`pgdsl::verify`).
 #![allow(dead_code)]
 
+pub mod cli;
 pub mod energy;
 
 use std::f64::consts::FRAC_PI_2;
