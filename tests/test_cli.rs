@@ -47,6 +47,7 @@ fn simulate_writes_the_traces_and_the_figure() {
         "data/scenarios/smib_classical.toml",
         "--out",
         s(&dir),
+        "--figures",
         "--json",
     ]);
     let runs = v["runs"].as_array().unwrap();
@@ -63,6 +64,28 @@ fn simulate_writes_the_traces_and_the_figure() {
     }
     assert!(dir.join("smib_classical_single.png").is_file());
     assert!(dir.join("smib_classical_single.svg").is_file());
+}
+
+/// Without `--figures` only the traces are written, and the report lists no figure.
+#[test]
+fn simulate_draws_figures_only_on_request() {
+    let dir = scratch("simulate_no_figures");
+    let v = json(&[
+        "simulate",
+        "data/scenarios/smib_classical.toml",
+        "--out",
+        s(&dir),
+        "--json",
+    ]);
+    assert_eq!(v["figures"].as_array().unwrap().len(), 0);
+    let csv = PathBuf::from(v["runs"][0]["csv"].as_str().unwrap());
+    assert!(csv.is_file(), "{}", csv.display());
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["smib_classical_single_open_loop.csv"]);
 }
 
 #[test]

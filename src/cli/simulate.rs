@@ -1,7 +1,8 @@
-//! `pgdsl simulate <scenario.toml> [--out DIR] [--json] [--certificate] [--controller NAME]...`:
+//! `pgdsl simulate <scenario.toml> [--out DIR] [--figures] [--json] [--certificate] [--controller NAME]...`:
 //! every controller of the scenario on every reading of its faulted line; a CSV per run
-//! (`<name>_<reading>_<controller>.csv`) and a figure per reading (`<name>_<reading>.png`,
-//! `.svg`) in the layout of the paper's Figs 2–6, the open loop dashed.
+//! (`<name>_<reading>_<controller>.csv`) and, with `--figures`, a figure per reading
+//! (`<name>_<reading>.png`, `.svg`) in the layout of the paper's Figs 2–6, the open loop
+//! dashed. Figures are drawn only on request: they cost more than the runs themselves.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -22,6 +23,9 @@ pub struct SimulateArgs {
     /// Output directory of the CSV traces and figures.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Also draw a figure per reading (PNG and SVG, the layout of Figs 2–6).
+    #[arg(long)]
+    figures: bool,
     /// Print one JSON object instead of the tables.
     #[arg(long)]
     json: bool,
@@ -73,7 +77,7 @@ pub fn run(args: &SimulateArgs, out: &mut impl Write) -> Result<(), CliError> {
     let case = selected(Case::load(&args.scenario)?, &args.controllers)?;
     output_dir(&args.out)?;
     let outputs = Outputs {
-        figures: true,
+        figures: args.figures,
         certificate: args.certificate,
     };
     let done = run_scenario(&case, &args.out, outputs)?;
