@@ -195,7 +195,12 @@ fn sweeps_and_ccts_run_on_an_imported_network() {
 fn simulate_names_the_machines_of_a_network() {
     let out_dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("networks/simulate_ieee39");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_pgdsl"))
-        .args(["simulate", scenario("ieee39").to_str().unwrap(), "--figures", "--out"])
+        .args([
+            "simulate",
+            scenario("ieee39").to_str().unwrap(),
+            "--figures",
+            "--out",
+        ])
         .arg(&out_dir)
         .output()
         .unwrap();

@@ -217,8 +217,11 @@ impl Trace {
             write!(w, ",delta_coi_deg,omega_coi")?;
         }
         writeln!(w)?;
-        for (k, t) in self.t.iter().enumerate() {
-            write!(w, "{t}")?;
+        // Shortest round-trip decimals (zmij, the formatter serde_json uses): every value parses
+        // back to the very float recorded, at a fraction of the cost of `Display`.
+        let mut num = zmij::Buffer::new();
+        for (k, &t) in self.t.iter().enumerate() {
+            w.write_all(num.format(t).as_bytes())?;
             for m in &self.machines {
                 let cols = [
                     &m.delta_deg,
@@ -239,7 +242,8 @@ impl Trace {
                     &m.g,
                 ];
                 for c in cols {
-                    write!(w, ",{}", c[k])?;
+                    w.write_all(b",")?;
+                    w.write_all(num.format(c[k]).as_bytes())?;
                 }
                 let l = m.limits[k];
                 // Limit flags as a 4-character code: F(ield), P(osition), R(ate), C(ommand).
@@ -253,7 +257,10 @@ impl Trace {
                 ])?;
             }
             if let Some(coi) = &self.coi {
-                write!(w, ",{},{}", coi.delta_deg[k], coi.omega[k])?;
+                for v in [coi.delta_deg[k], coi.omega[k]] {
+                    w.write_all(b",")?;
+                    w.write_all(num.format(v).as_bytes())?;
+                }
             }
             writeln!(w)?;
         }
