@@ -249,6 +249,11 @@ pub fn state<const N: usize>(x: &[f64]) -> &[f64; N] {
 }
 
 /// `Σ_k coeffs[k] x^k` by Horner's rule (the emitted series of ϖ and its integral).
+///
+/// Inlined into the generated laws: the coefficients are constants there, so the loop unrolls
+/// and the independent series of a law (φ′, φ″, φ‴ at one `V0`) interleave. Each series is
+/// the same chain of multiplies and adds either way.
+#[inline]
 pub fn horner(x: f64, coeffs: &[f64]) -> f64 {
     coeffs.iter().rev().fold(0.0, |acc, c| acc * x + c)
 }
