@@ -181,10 +181,16 @@ fn a_cct_sweep_counts_its_simulations() {
 #[test]
 fn simulate_writes_all_its_files_or_none() {
     let dir = scratch("all_or_none");
-    // A directory where the figure goes.
+    // A directory where the figure goes (figures are drawn on request).
     std::fs::create_dir_all(dir.join("smib_classical_single.png")).unwrap();
     let before = listing(&dir);
-    let o = pgdsl(&["simulate", "data/scenarios/smib_classical.toml", "--out", s(&dir)]);
+    let o = pgdsl(&[
+        "simulate",
+        "data/scenarios/smib_classical.toml",
+        "--figures",
+        "--out",
+        s(&dir),
+    ]);
     fails_with(
         &o,
         &[
@@ -200,7 +206,13 @@ fn simulate_writes_all_its_files_or_none() {
     );
     // Once the way is clear, every file is there.
     std::fs::remove_dir(dir.join("smib_classical_single.png")).unwrap();
-    let o = pgdsl(&["simulate", "data/scenarios/smib_classical.toml", "--out", s(&dir)]);
+    let o = pgdsl(&[
+        "simulate",
+        "data/scenarios/smib_classical.toml",
+        "--figures",
+        "--out",
+        s(&dir),
+    ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert_eq!(
         listing(&dir),
