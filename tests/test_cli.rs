@@ -6,22 +6,10 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 
 mod common;
-use common::cli::{ok, pgdsl};
+use common::cli::{ok, pgdsl, s, scratch};
 
 fn json(args: &[&str]) -> Value {
     serde_json::from_str(&ok(args)).expect("valid JSON")
-}
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 #[test]
@@ -41,7 +29,7 @@ fn design_prints_its_report() {
 
 #[test]
 fn simulate_writes_the_traces_and_the_figure() {
-    let dir = scratch("simulate");
+    let dir = scratch("cli", "simulate");
     let v = json(&[
         "simulate",
         "data/scenarios/smib_classical.toml",
@@ -69,7 +57,7 @@ fn simulate_writes_the_traces_and_the_figure() {
 /// Without `--figures` only the traces are written, and the report lists no figure.
 #[test]
 fn simulate_draws_figures_only_on_request() {
-    let dir = scratch("simulate_no_figures");
+    let dir = scratch("cli", "simulate_no_figures");
     let v = json(&[
         "simulate",
         "data/scenarios/smib_classical.toml",
@@ -90,7 +78,7 @@ fn simulate_draws_figures_only_on_request() {
 
 #[test]
 fn simulate_reports_the_certificate() {
-    let dir = scratch("certificate");
+    let dir = scratch("cli", "certificate");
     let out = ok(&[
         "simulate",
         "data/cases/case2.toml",
@@ -165,7 +153,7 @@ fn cct_brackets_the_critical_clearing_time() {
 
 #[test]
 fn sweep_writes_the_same_csv_with_one_and_two_threads() {
-    let dir = scratch("sweep");
+    let dir = scratch("cli", "sweep");
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenarios/smib_classical.toml");
     let file = dir.join("smib.toml");
     std::fs::write(
@@ -194,7 +182,7 @@ fn sweep_writes_the_same_csv_with_one_and_two_threads() {
 /// Errors exit non-zero with the file, the key and the problem on stderr, and never panic.
 #[test]
 fn errors_name_the_file_and_the_key() {
-    let dir = scratch("errors");
+    let dir = scratch("cli", "errors");
     let bad = dir.join("bad.toml");
     let text =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("data/cases/case1.toml")).unwrap();

@@ -11,6 +11,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+use common::cli::{s, scratch};
+
 /// The binary on `args`, killed (and the test failed) after `limit`.
 fn pgdsl_within(args: &[&str], limit: Duration) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_pgdsl"))
@@ -37,18 +40,6 @@ fn pgdsl(args: &[&str]) -> Output {
 
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
-}
-
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("outputs").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 fn data(rel: &str) -> PathBuf {
@@ -93,7 +84,7 @@ fn smib_sweep(dir: &Path, name: &str, y: &str) -> PathBuf {
 
 #[test]
 fn a_sweep_value_of_1e308_draws_its_heat_map() {
-    let dir = scratch("huge_axis");
+    let dir = scratch("outputs", "huge_axis");
     let file = smib_sweep(&dir, "huge", "parameter = \"x_scale\"\nvalues = [1.0, 1e308]");
     let out = dir.join("out");
     // Before the fix the heat map never finished; a sweep of 4 cells takes seconds.
@@ -106,7 +97,7 @@ fn a_sweep_value_of_1e308_draws_its_heat_map() {
 
 #[test]
 fn unordered_and_repeated_axis_values_draw_too() {
-    let dir = scratch("unordered_axis");
+    let dir = scratch("outputs", "unordered_axis");
     let file = smib_sweep(
         &dir,
         "unordered",
@@ -120,7 +111,7 @@ fn unordered_and_repeated_axis_values_draw_too() {
 
 #[test]
 fn a_sweep_announces_its_size_an_estimate_and_its_progress() {
-    let dir = scratch("progress");
+    let dir = scratch("outputs", "progress");
     let file = smib_sweep(
         &dir,
         "progress",
@@ -156,7 +147,7 @@ fn a_sweep_announces_its_size_an_estimate_and_its_progress() {
 
 #[test]
 fn a_cct_sweep_counts_its_simulations() {
-    let dir = scratch("cct_count");
+    let dir = scratch("outputs", "cct_count");
     let file = dir.join("cct.toml");
     std::fs::write(
         &file,
@@ -180,7 +171,7 @@ fn a_cct_sweep_counts_its_simulations() {
 /// stayed behind; now nothing is written and the error says why.
 #[test]
 fn simulate_writes_all_its_files_or_none() {
-    let dir = scratch("all_or_none");
+    let dir = scratch("outputs", "all_or_none");
     // A directory where the figure goes (figures are drawn on request).
     std::fs::create_dir_all(dir.join("smib_classical_single.png")).unwrap();
     let before = listing(&dir);
@@ -226,7 +217,7 @@ fn simulate_writes_all_its_files_or_none() {
 
 #[test]
 fn a_sweep_writes_its_csv_and_maps_or_none() {
-    let dir = scratch("sweep_all_or_none");
+    let dir = scratch("outputs", "sweep_all_or_none");
     let file = smib_sweep(&dir, "blocked", "parameter = \"x_scale\"\nvalues = [0.9, 1.1]");
     let out = dir.join("out");
     std::fs::create_dir_all(out.join("blocked_single.png")).unwrap();
@@ -248,7 +239,7 @@ fn case_with(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf
 
 #[test]
 fn absurd_solver_settings_name_the_key_and_print_in_scientific_notation() {
-    let dir = scratch("absurd_settings");
+    let dir = scratch("outputs", "absurd_settings");
     for (setting, expected) in [
         (
             "sync_loss_threshold_deg = 1e300",
@@ -275,7 +266,7 @@ fn absurd_solver_settings_name_the_key_and_print_in_scientific_notation() {
 
 #[test]
 fn extreme_numbers_in_messages_are_short() {
-    let dir = scratch("extreme_numbers");
+    let dir = scratch("outputs", "extreme_numbers");
     let bad = case_with(&dir, "huge_x", |t| t.replacen("x = 0.8", "x = -1e300", 1));
     let err = fails_with(
         &pgdsl(&["simulate", s(&bad), "--out", s(&dir)]),
@@ -286,7 +277,7 @@ fn extreme_numbers_in_messages_are_short() {
 
 #[test]
 fn design_files_share_the_case_files_physical_checks() {
-    let dir = scratch("design_checks");
+    let dir = scratch("outputs", "design_checks");
     let text = std::fs::read_to_string(data("design/paper_excitation.toml")).unwrap();
     let first_h = text.lines().find(|l| l.starts_with("h = ")).unwrap();
     let first_xd = text.lines().find(|l| l.starts_with("x_d = ")).unwrap();
@@ -311,7 +302,7 @@ type Edit = Box<dyn Fn(String) -> String>;
 
 #[test]
 fn a_broken_network_says_what_is_broken() {
-    let dir = scratch("broken_network");
+    let dir = scratch("outputs", "broken_network");
     let cases: [(&str, Edit, &[&str]); 3] = [
         (
             "unconnected",

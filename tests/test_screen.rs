@@ -11,7 +11,7 @@ use systems::analysis::{Screen, ScreenError, ScreenOptions};
 use systems::cases::Case;
 
 mod common;
-use common::cli::{ok, pgdsl};
+use common::cli::{ok, pgdsl, s, scratch};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -160,18 +160,6 @@ fn a_selection_that_matches_no_circuit_names_the_pattern() {
     );
 }
 
-/// A fresh scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("screen").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
 fn same_files(a: &Path, b: &Path) {
     for name in ["screen.csv", "screen.json", "screen.png"] {
         let (x, y) = (
@@ -191,7 +179,7 @@ fn same_files(a: &Path, b: &Path) {
 /// order), checks that all three write the same files and the same table, and returns the
 /// table and the shard files.
 fn one_run_equals_merged_shards(name: &str, scenario: &str) -> (String, Vec<PathBuf>) {
-    let dir = scratch(name);
+    let dir = scratch("screen", name);
     let (one, two, parts, merged) = (
         dir.join("one"),
         dir.join("two"),
@@ -240,7 +228,13 @@ fn merged_shards_write_exactly_the_files_of_one_run_for_any_thread_count() {
         "{table}"
     );
     // Two shards of three (3/3 and 2/3): the error names the missing indices, exits non-zero.
-    let o = pgdsl(&["merge", "--out", s(&scratch("bad")), s(&files[0]), s(&files[1])]);
+    let o = pgdsl(&[
+        "merge",
+        "--out",
+        s(&scratch("screen", "bad")),
+        s(&files[0]),
+        s(&files[1]),
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success(), "{err}");
     assert!(
@@ -257,7 +251,7 @@ fn an_imported_network_merges_byte_for_byte_too() {
 
 #[test]
 fn bad_shard_specs_and_files_are_usage_errors() {
-    let dir = scratch("errors");
+    let dir = scratch("screen", "errors");
     for (spec, want) in [
         ("0/3", "K counts from 1"),
         ("4/3", "must lie in 1..=3"),

@@ -22,3 +22,18 @@ pub fn ok(args: &[&str]) -> String {
     assert!(o.status.success(), "pgdsl {args:?} failed:\n{err}\n{out}");
     out.into_owned()
 }
+
+/// A fresh, empty scratch directory `<target tmp>/<group>/<name>` for one test.
+pub fn scratch(group: &str, name: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(group)
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A path as a command-line argument (the scratch paths are UTF-8).
+pub fn s(p: &std::path::Path) -> &str {
+    p.to_str().expect("a UTF-8 path")
+}
