@@ -175,13 +175,14 @@ fn simulate_writes_all_its_files_or_none() {
     // A directory where the figure goes (figures are drawn on request).
     std::fs::create_dir_all(dir.join("smib_classical_single.png")).unwrap();
     let before = listing(&dir);
-    let o = pgdsl(&[
+    let simulate = [
         "simulate",
         "data/scenarios/smib_classical.toml",
         "--figures",
         "--out",
         s(&dir),
-    ]);
+    ];
+    let o = pgdsl(&simulate);
     fails_with(
         &o,
         &[
@@ -197,13 +198,7 @@ fn simulate_writes_all_its_files_or_none() {
     );
     // Once the way is clear, every file is there.
     std::fs::remove_dir(dir.join("smib_classical_single.png")).unwrap();
-    let o = pgdsl(&[
-        "simulate",
-        "data/scenarios/smib_classical.toml",
-        "--figures",
-        "--out",
-        s(&dir),
-    ]);
+    let o = pgdsl(&simulate);
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert_eq!(
         listing(&dir),
