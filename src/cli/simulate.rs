@@ -104,10 +104,17 @@ pub fn run(args: &SimulateArgs, out: &mut impl Write) -> Result<(), CliError> {
     if args.certificate {
         certificate_table(out, &done.runs)?;
     }
-    writeln!(out, "wrote {} CSV file(s) and {}", done.runs.len(), {
+    write!(
+        out,
+        "wrote {} CSV file(s) in {}",
+        done.runs.len(),
+        args.out.display()
+    )?;
+    if !done.figures.is_empty() {
         let names: Vec<String> = done.figures.iter().map(|p| p.display().to_string()).collect();
-        names.join(", ")
-    })?;
+        write!(out, " and the figure(s) {}", names.join(", "))?;
+    }
+    writeln!(out)?;
     Ok(())
 }
 

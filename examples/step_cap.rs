@@ -1,0 +1,99 @@
+//! What the step cap and the tolerances of a scenario cost in time and accuracy
+//! (docs/performance.md, "Networks with their standard models and controls").
+//!
+//! `cargo run --release --example step_cap -- data/scenarios/npcc.toml` runs the scenario's
+//! `standard` controller over 10 s at a few (rtol, max_step) pairs (atol = rtol / 100) and
+//! compares each with a reference run at rtol 1e-11 and a 1 ms cap: the largest difference of
+//! the angles (relative to the centre of inertia), terminal voltages and field voltages at the
+//! run's own points, the reference linearly interpolated, 20 ms either side of the fault's
+//! instants left out (the traces jump there). Each timing is the best of five runs.
+
+use std::process::ExitCode;
+
+use systems::analysis::{Run, prepare, simulate_case};
+use systems::cases::{Case, ControllerKind, LineReading};
+
+/// (rtol, max_step) pairs compared with the reference.
+const SETTINGS: [(f64, f64); 5] = [
+    (1e-8, 5e-3),
+    (1e-8, 1e-2),
+    (1e-8, 2e-2),
+    (1e-7, 1e-2),
+    (1e-6, 1e-2),
+];
+
+fn timed_run(path: &str, rtol: f64, max_step: f64) -> Result<(f64, Run, Vec<f64>), String> {
+    let mut case = Case::load(path).map_err(|e| e.to_string())?;
+    case.horizon = 10.0;
+    case.options.rtol = rtol;
+    case.options.atol = rtol * 1e-2;
+    case.options.max_step = max_step;
+    let prepared = prepare(&case, LineReading::Single).map_err(|e| e.to_string())?;
+    let switching = prepared.study.scenario.events.iter().map(|e| e.t).collect();
+    let mut best = f64::INFINITY;
+    let mut last = None;
+    for _ in 0..5 {
+        let started = std::time::Instant::now();
+        let run = simulate_case(&case, &prepared, ControllerKind::Standard, None, true)
+            .map_err(|e| e.to_string())?;
+        best = best.min(started.elapsed().as_secs_f64());
+        last = Some(run);
+    }
+    Ok((best, last.expect("five runs"), switching))
+}
+
+/// `y(s)` linearly interpolated on the increasing `t`.
+fn interpolate(t: &[f64], y: &[f64], s: f64) -> f64 {
+    let k = t.partition_point(|&v| v <= s).clamp(1, t.len() - 1);
+    let (t0, t1) = (t[k - 1], t[k]);
+    if t1 == t0 {
+        y[k]
+    } else {
+        y[k - 1] + (y[k] - y[k - 1]) * (s - t0) / (t1 - t0)
+    }
+}
+
+fn main() -> ExitCode {
+    let Some(path) = std::env::args().nth(1) else {
+        eprintln!("usage: step_cap SCENARIO.toml");
+        return ExitCode::FAILURE;
+    };
+    match compare(&path) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn compare(path: &str) -> Result<(), String> {
+    let (_, reference, _) = timed_run(path, 1e-11, 1e-3)?;
+    let r = &reference.result.trace;
+    println!("{path}: the standard run over 10 s against rtol 1e-11, max_step 1 ms");
+    println!("rtol   max_step  best ms   steps  evals  max|dδ| deg  max|dV_t|  max|dE_fd|");
+    for (rtol, max_step) in SETTINGS {
+        let (best, run, switching) = timed_run(path, rtol, max_step)?;
+        let tr = &run.result.trace;
+        let kept = |t: f64| t > 0.0 && switching.iter().all(|s| (t - s).abs() >= 2e-2);
+        let (mut dd, mut dv, mut de) = (0.0f64, 0.0f64, 0.0f64);
+        for (i, (m, mr)) in tr.machines.iter().zip(&r.machines).enumerate() {
+            let (a, b) = (tr.delta_rel_coi_deg(i), r.delta_rel_coi_deg(i));
+            for (k, &t) in tr.t.iter().enumerate().filter(|(_, t)| kept(**t)) {
+                if let (Some(a), Some(b)) = (&a, &b) {
+                    dd = dd.max((a[k] - interpolate(&r.t, b, t)).abs());
+                }
+                dv = dv.max((m.v_t[k] - interpolate(&r.t, &mr.v_t, t)).abs());
+                de = de.max((m.e_f[k] - interpolate(&r.t, &mr.e_f, t)).abs());
+            }
+        }
+        let s = run.result.stats;
+        println!(
+            "{rtol:<6.0e} {max_step:<9} {:<9.1} {:<6} {:<6} {dd:<12.1e} {dv:<10.1e} {de:.1e}",
+            best * 1e3,
+            s.accepted_steps,
+            s.evaluations
+        );
+    }
+    Ok(())
+}
