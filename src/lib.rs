@@ -4,4 +4,5 @@
 pub mod output;
 pub mod plot;
 pub mod report;
+pub mod run_report;
 pub mod scenario;

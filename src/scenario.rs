@@ -42,6 +42,16 @@ pub struct RunOutput {
     pub accuracy_warning: Option<String>,
 }
 
+/// One run with its operating point and (if asked) its certificate: [`RunOutput`] before its
+/// CSV is written.
+#[derive(Debug)]
+pub struct SimulatedRun {
+    pub run: Run,
+    pub op: OperatingPoint,
+    pub certificate: Option<CertificateSummary>,
+    pub accuracy_warning: Option<String>,
+}
+
 /// Every run of a scenario, in the order reading × `controller.run`, and the figures written.
 #[derive(Debug)]
 pub struct ScenarioOutput {
@@ -103,35 +113,72 @@ fn run_one(
     staged: &mut Staged,
     outputs: Outputs,
 ) -> Result<RunOutput, ScenarioError> {
-    let run = simulate_case(case, prepared, kind, design, true)?;
+    let done = simulate_one(case, prepared, kind, design, outputs.certificate)?;
     let name = format!(
         "{}_{}_{}.csv",
         case.name,
         prepared.study.reading.name(),
         kind.name()
     );
-    // Imported machines are named by bus and id (`30_1`): the columns say which is which.
     let path = staged.path(&name);
     match &case.imported {
-        None => write_file(&path, |w| run.result.trace.write_csv(w))?,
-        Some(_) => {
-            let names: Vec<&str> = case.machines.iter().map(|m| m.name.as_str()).collect();
-            write_file(&path, |w| run.result.trace.write_csv_with_names(w, &names))?
-        }
+        None => write_file(&path, |w| done.run.result.trace.write_csv(w))?,
+        Some(_) => write_file(&path, |w| {
+            done.run
+                .result
+                .trace
+                .write_csv_with_names(w, &machine_names(case))
+        })?,
     };
-    let certificate = if outputs.certificate {
+    Ok(RunOutput {
+        run: done.run,
+        op: done.op,
+        csv: staged.final_path(&name),
+        certificate: done.certificate,
+        accuracy_warning: done.accuracy_warning,
+    })
+}
+
+/// One run of `case` as [`run_scenario`] makes it, without its file: the run, its operating
+/// point, the certificate (if asked) and the tolerance check ([`verdict_check`]). The
+/// Python bindings' `simulate` is this function.
+pub fn simulate_one(
+    case: &Case,
+    prepared: &Prepared,
+    kind: ControllerKind,
+    design: Option<&DesignedLoop>,
+    certificate: bool,
+) -> Result<SimulatedRun, AnalysisError> {
+    let run = simulate_case(case, prepared, kind, design, true)?;
+    let certificate = if certificate {
         certify(case, prepared, design, &run)?
     } else {
         None
     };
     let accuracy_warning = verdict_check(case, prepared, &run, design)?;
-    Ok(RunOutput {
+    Ok(SimulatedRun {
         op: prepared.op.clone(),
         run,
-        csv: staged.final_path(&name),
         certificate,
         accuracy_warning,
     })
+}
+
+/// The names that suffix a trace's columns: on an imported network its machines' names
+/// (bus and id, `30_1`: the columns say which is which), else none ([`Trace::write_csv`]
+/// numbers them).
+///
+/// [`Trace::write_csv`]: systems::plant::Trace::write_csv
+pub fn machine_names(case: &Case) -> Vec<&str> {
+    case.machines.iter().map(|m| m.name.as_str()).collect()
+}
+
+/// The column suffixes of a trace of `case`, as its CSV names them.
+pub fn column_suffixes(case: &Case, trace: &systems::plant::Trace) -> io::Result<Vec<String>> {
+    match &case.imported {
+        None => Ok(trace.numbered_suffixes()),
+        Some(_) => trace.column_suffixes(&machine_names(case)),
+    }
 }
 
 /// Where the scenario's fault sits, for figure titles: `line 1-2`, `bus 7`, `no fault`.

@@ -274,3 +274,39 @@ fn bad_shard_specs_and_files_are_usage_errors() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("not a shard file"), "{err}");
 }
+
+/// An interrupt stops a screening before its next contingency: requested once the first
+/// is done (from the progress hook, as the Python bindings' Ctrl-C does), the run returns
+/// `Interrupted` with the count done instead of a partial result; never requested, it
+/// changes nothing.
+#[test]
+fn an_interrupt_stops_a_screening_between_contingencies() {
+    use systems::analysis::{AnalysisError, Interrupt};
+    let s = screen("data/scenarios/ieee39.toml", Some("16-17,2-3,15-16"));
+    let interrupt = Interrupt::new();
+    let result = s.run_until(Some(1), &|| interrupt.request(), &interrupt);
+    match result {
+        Err(AnalysisError::Interrupted { done, total, unit }) => {
+            assert_eq!((done, total, unit), (1, 6, "contingencies"));
+        }
+        other => panic!("expected an interrupted screening, got {other:?}"),
+    }
+    let whole = s.run_until(Some(1), &|| {}, &Interrupt::new()).unwrap();
+    assert_eq!(whole, s.run(Some(1), &|| {}).unwrap());
+}
+
+/// A scenario's fingerprint is of the text it was read from: the same text read from a
+/// file or given in memory (e.g. built from a Python dict) fingerprints alike, and another
+/// text differently.
+#[test]
+fn a_screening_fingerprints_the_scenario_text_it_read() {
+    let path = root().join("data/scenarios/ieee39.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let from_file = screen("data/scenarios/ieee39.toml", None);
+    let in_memory = Case::parse(&text, &path).unwrap();
+    let in_memory = Screen::new(in_memory, ScreenOptions::default(), None).unwrap();
+    assert_eq!(in_memory.identity().fingerprint, from_file.identity().fingerprint);
+    let edited = Case::parse(&text.replace("horizon = 10.0", "horizon = 10.5"), &path).unwrap();
+    let edited = Screen::new(edited, ScreenOptions::default(), None).unwrap();
+    assert_ne!(edited.identity().fingerprint, from_file.identity().fingerprint);
+}

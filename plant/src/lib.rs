@@ -138,4 +138,6 @@ pub use sim::{
 };
 pub use state::{MachineState, STATES_PER_MACHINE, StateVar, state_index};
 pub use summary::{MachineSummary, RunSummary, SettleEnvelope};
-pub use trace::{CoiTrace, LimitFlags, MachineSample, MachineTrace, Trace, row_bytes};
+pub use trace::{
+    COI_COLUMNS, CoiTrace, LimitFlags, MACHINE_COLUMNS, MachineSample, MachineTrace, Trace, row_bytes,
+};

@@ -22,7 +22,45 @@ impl LimitFlags {
     pub fn any(&self) -> bool {
         self.field || self.valve_position || self.valve_rate || self.valve_command
     }
+
+    /// The flags as the trace's 4-character code: `F`(ield), `P`(osition), `R`(ate),
+    /// `C`(ommand), `-` where off (`F---`: the field on its limit).
+    pub fn code(&self) -> [u8; 4] {
+        let flag = |on: bool, ch: u8| if on { ch } else { b'-' };
+        [
+            flag(self.field, b'F'),
+            flag(self.valve_position, b'P'),
+            flag(self.valve_rate, b'R'),
+            flag(self.valve_command, b'C'),
+        ]
+    }
 }
+
+/// The per-machine columns of a trace, in CSV order: the 16 numeric ones of
+/// [`MachineTrace::numeric_columns`], then the limit flags ([`LimitFlags::code`]). A CSV
+/// column is `<column>_<machine>`.
+pub const MACHINE_COLUMNS: [&str; 17] = [
+    "delta_deg",
+    "omega",
+    "e_q_prime",
+    "p_m",
+    "x_e",
+    "p_e",
+    "q_e",
+    "i_d",
+    "i_q",
+    "v_t",
+    "e_f",
+    "e_f_command",
+    "p_c",
+    "p_c_command",
+    "gamma",
+    "g",
+    "limits",
+];
+
+/// The centre-of-inertia columns at the end of a row when the trace has one.
+pub const COI_COLUMNS: [&str; 2] = ["delta_coi_deg", "omega_coi"];
 
 /// Per-machine columns of a [`Trace`].
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -51,6 +89,30 @@ pub struct MachineTrace {
     /// True steam-valve interconnection `g_i = P_ei − P_m0i`.
     pub g: Vec<f64>,
     pub limits: Vec<LimitFlags>,
+}
+
+impl MachineTrace {
+    /// The numeric columns, in the order of [`MACHINE_COLUMNS`].
+    pub fn numeric_columns(&self) -> [&[f64]; 16] {
+        [
+            &self.delta_deg,
+            &self.omega,
+            &self.e_q_prime,
+            &self.p_m,
+            &self.x_e,
+            &self.p_e,
+            &self.q_e,
+            &self.i_d,
+            &self.i_q,
+            &self.v_t,
+            &self.e_f,
+            &self.e_f_command,
+            &self.p_c,
+            &self.p_c_command,
+            &self.gamma,
+            &self.g,
+        ]
+    }
 }
 
 /// One row of a machine's trace, as pushed by the simulator.
@@ -222,8 +284,12 @@ impl Trace {
     /// Writes a CSV with a header `t,delta_deg_1,omega_1,…` (machines numbered from 1), and
     /// `delta_coi_deg,omega_coi` at the end of each row when the trace has a centre of inertia.
     pub fn write_csv<W: Write>(&self, w: W) -> io::Result<()> {
-        let suffixes: Vec<String> = (1..=self.machines.len()).map(|i| i.to_string()).collect();
-        self.write_csv_columns(w, &suffixes)
+        self.write_csv_columns(w, &self.numbered_suffixes())
+    }
+
+    /// The column suffixes of [`Trace::write_csv`]: the machines numbered from 1.
+    pub fn numbered_suffixes(&self) -> Vec<String> {
+        (1..=self.machines.len()).map(|i| i.to_string()).collect()
     }
 
     /// As [`Trace::write_csv`], with each machine's columns suffixed by its name instead of
@@ -231,6 +297,12 @@ impl Trace {
     /// by generator bus and id). One name per machine; a name must be non-empty and free of
     /// commas, quotes and line breaks (an `InvalidInput` error otherwise).
     pub fn write_csv_with_names<W: Write, S: AsRef<str>>(&self, w: W, names: &[S]) -> io::Result<()> {
+        let suffixes = self.column_suffixes(names)?;
+        self.write_csv_columns(w, &suffixes)
+    }
+
+    /// The machine names checked as column suffixes ([`Trace::write_csv_with_names`]).
+    pub fn column_suffixes<S: AsRef<str>>(&self, names: &[S]) -> io::Result<Vec<String>> {
         let invalid = |msg: String| io::Error::new(io::ErrorKind::InvalidInput, msg);
         if names.len() != self.machines.len() {
             return Err(invalid(format!(
@@ -252,77 +324,37 @@ impl Trace {
             }
             suffixes.push(name.to_string());
         }
-        self.write_csv_columns(w, &suffixes)
+        Ok(suffixes)
+    }
+
+    /// The CSV's header: `t`, each machine's [`MACHINE_COLUMNS`] suffixed by `suffixes`, then
+    /// [`COI_COLUMNS`] when the trace has a centre of inertia.
+    pub fn column_names(&self, suffixes: &[String]) -> Vec<String> {
+        let mut names = vec!["t".to_string()];
+        for i in suffixes {
+            names.extend(MACHINE_COLUMNS.iter().map(|c| format!("{c}_{i}")));
+        }
+        if self.coi.is_some() {
+            names.extend(COI_COLUMNS.iter().map(|c| c.to_string()));
+        }
+        names
     }
 
     fn write_csv_columns<W: Write>(&self, mut w: W, suffixes: &[String]) -> io::Result<()> {
-        const COLUMNS: [&str; 17] = [
-            "delta_deg",
-            "omega",
-            "e_q_prime",
-            "p_m",
-            "x_e",
-            "p_e",
-            "q_e",
-            "i_d",
-            "i_q",
-            "v_t",
-            "e_f",
-            "e_f_command",
-            "p_c",
-            "p_c_command",
-            "gamma",
-            "g",
-            "limits",
-        ];
-        write!(w, "t")?;
-        for i in suffixes {
-            for c in COLUMNS {
-                write!(w, ",{c}_{i}")?;
-            }
-        }
-        if self.coi.is_some() {
-            write!(w, ",delta_coi_deg,omega_coi")?;
-        }
-        writeln!(w)?;
+        writeln!(w, "{}", self.column_names(suffixes).join(","))?;
         // Shortest round-trip decimals (zmij, the formatter serde_json uses): every value parses
         // back to the very float recorded, at a fraction of the cost of `Display`.
         let mut num = zmij::Buffer::new();
+        let columns: Vec<[&[f64]; 16]> = self.machines.iter().map(MachineTrace::numeric_columns).collect();
         for (k, &t) in self.t.iter().enumerate() {
             w.write_all(num.format(t).as_bytes())?;
-            for m in &self.machines {
-                let cols = [
-                    &m.delta_deg,
-                    &m.omega,
-                    &m.e_q_prime,
-                    &m.p_m,
-                    &m.x_e,
-                    &m.p_e,
-                    &m.q_e,
-                    &m.i_d,
-                    &m.i_q,
-                    &m.v_t,
-                    &m.e_f,
-                    &m.e_f_command,
-                    &m.p_c,
-                    &m.p_c_command,
-                    &m.gamma,
-                    &m.g,
-                ];
+            for (m, cols) in self.machines.iter().zip(&columns) {
                 for c in cols {
                     w.write_all(b",")?;
                     w.write_all(num.format(c[k]).as_bytes())?;
                 }
-                let l = m.limits[k];
-                // Limit flags as a 4-character code: F(ield), P(osition), R(ate), C(ommand).
-                let flag = |on: bool, ch: u8| if on { ch } else { b'-' };
-                w.write_all(&[
-                    b',',
-                    flag(l.field, b'F'),
-                    flag(l.valve_position, b'P'),
-                    flag(l.valve_rate, b'R'),
-                    flag(l.valve_command, b'C'),
-                ])?;
+                w.write_all(b",")?;
+                w.write_all(&m.limits[k].code())?;
             }
             if let Some(coi) = &self.coi {
                 for v in [coi.delta_deg[k], coi.omega[k]] {
@@ -333,5 +365,44 @@ impl Trace {
             writeln!(w)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The header the CSV writes is [`Trace::column_names`]: `t`, the machines' columns in
+    /// [`MACHINE_COLUMNS`] order, then the centre of inertia's; a row's limit flags are their
+    /// code.
+    #[test]
+    fn the_csv_header_is_the_column_names() {
+        let mut trace = Trace::new(2);
+        trace.coi = Some(CoiTrace::default());
+        let sample = MachineSample {
+            limits: LimitFlags {
+                field: true,
+                valve_rate: true,
+                ..LimitFlags::default()
+            },
+            ..MachineSample::default()
+        };
+        trace.push(0.0, &[sample, MachineSample::default()]);
+        trace.coi.as_mut().unwrap().delta_deg.push(0.0);
+        trace.coi.as_mut().unwrap().omega.push(0.0);
+        let mut csv = Vec::new();
+        trace.write_csv_with_names(&mut csv, &["a", "b"]).unwrap();
+        let text = String::from_utf8(csv).unwrap();
+        let header = text.lines().next().unwrap();
+        let names = trace.column_names(&trace.column_suffixes(&["a", "b"]).unwrap());
+        assert_eq!(header, names.join(","));
+        assert_eq!(names.len(), 1 + 2 * MACHINE_COLUMNS.len() + COI_COLUMNS.len());
+        assert_eq!(
+            (names[1].as_str(), names[17].as_str()),
+            ("delta_deg_a", "limits_a")
+        );
+        let row: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+        assert_eq!((row[17], row[34]), ("F-R-", "----"));
+        assert_eq!(&sample.limits.code(), b"F-R-");
     }
 }

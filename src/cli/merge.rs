@@ -11,9 +11,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use systems::analysis::Screen;
-use systems::analysis::screen::{MergeError, Screening, Shard, check_contingencies, merge};
-use systems::cases::Case;
+use systems::analysis::screen::{Shard, merge, recheck};
 
 use super::screen::{out_dir, report, write_outputs};
 use super::{CliError, output_dir, write_warnings};
@@ -47,45 +45,6 @@ pub fn run(args: &MergeArgs, out: &mut impl Write) -> Result<(), CliError> {
     report(out, &screening, &written)?;
     writeln!(out, "merged from {} shard file(s)", args.shards.len())?;
     Ok(())
-}
-
-/// The merged rows against the contingency list of the scenario they name, recomputed: an
-/// error when a row's circuit differs; a warning when the scenario is not here or has changed
-/// since (then only the shards' own digests vouch for the rows).
-fn recheck(screening: &Screening) -> Result<Option<String>, CliError> {
-    let id = &screening.identity;
-    let unchecked = |why: String| {
-        Ok(Some(format!(
-            "{why}: the rows' circuits were checked against the shards' own digests only, not against the scenario's contingency list"
-        )))
-    };
-    let case = match Case::load(&id.scenario) {
-        Ok(case) => case,
-        Err(e) => {
-            return unchecked(format!(
-                "the scenario {} cannot be read here ({e})",
-                id.scenario.display()
-            ));
-        }
-    };
-    let screen = match Screen::new(case, id.options, id.lines.as_deref()) {
-        Ok(s) => s,
-        Err(e) => return unchecked(format!("{}: {e}", id.scenario.display())),
-    };
-    if screen.identity().fingerprint != id.fingerprint {
-        return unchecked(format!(
-            "the scenario {} (or a file it names) has changed since the shards were computed",
-            id.scenario.display()
-        ));
-    }
-    if let Some((index, row, list)) = check_contingencies(&screening.rows, &screen.contingencies) {
-        return Err(MergeError::Inconsistent {
-            file: id.scenario.display().to_string(),
-            problem: format!("contingency {index}: the shards say {row}, the scenario's list {list}"),
-        }
-        .into());
-    }
-    Ok(None)
 }
 
 fn read(path: &Path) -> Result<Shard, CliError> {

@@ -18,7 +18,7 @@ use pgdsl_suite::scenario::ScenarioError;
 pub use pgdsl_suite::scenario::write_file;
 use systems::analysis::AnalysisError;
 use systems::analysis::screen::{MergeError, ScreenError};
-use systems::cases::{Case, CaseError, ControllerKind};
+use systems::cases::{Case, CaseError};
 use systems::design_file::DesignFileError;
 
 /// Everything a subcommand can fail with.
@@ -74,10 +74,7 @@ pub fn selected(case: Case, names: &[String]) -> Result<Case, CliError> {
     Ok(case.with_controllers(names, |k| format!("--controller {}", names[k]))?)
 }
 
-/// The legend label of a controller on a case.
-pub fn label(case: &Case, kind: ControllerKind) -> String {
-    kind.label(case.control_loop, case.controller.evaluation)
-}
+pub use pgdsl_suite::run_report::label;
 
 /// Creates the output directory.
 pub fn output_dir(dir: &Path) -> Result<(), CliError> {

@@ -8,13 +8,13 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
+use pgdsl_suite::run_report::{RunReport, delta0_deg as op_delta0_deg, verdict};
 use pgdsl_suite::scenario::{Outputs, RunOutput, run_scenario};
 use serde::Serialize;
-use systems::analysis::{CertificateSummary, Run};
-use systems::cases::{Case, ControlLoop, ControllerKind, LineReading};
-use systems::plant::{LossOfSynchronism, MachineMetrics, RunMetrics};
+use systems::cases::{Case, ControlLoop};
+use systems::plant::RunMetrics;
 
-use super::{CliError, case_warnings, label, output_dir, per_machine, selected, write_warnings};
+use super::{CliError, case_warnings, output_dir, per_machine, selected, write_warnings};
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -36,30 +36,6 @@ pub struct SimulateArgs {
     /// `[controller] run`; repeatable.
     #[arg(long = "controller")]
     controllers: Vec<String>,
-}
-
-#[derive(Serialize)]
-struct MachineReport<'a> {
-    name: &'a str,
-    delta0_deg: f64,
-    #[serde(flatten)]
-    metrics: &'a MachineMetrics,
-}
-
-#[derive(Serialize)]
-struct RunReport<'a> {
-    reading: LineReading,
-    controller: ControllerKind,
-    label: String,
-    stable: bool,
-    settled: bool,
-    lost_synchronism: Option<LossOfSynchronism>,
-    settling_time_s: Option<f64>,
-    t_final_s: f64,
-    wall_time_s: f64,
-    csv: &'a PathBuf,
-    machines: Vec<MachineReport<'a>>,
-    certificate: Option<&'a CertificateSummary>,
 }
 
 #[derive(Serialize)]
@@ -91,7 +67,11 @@ pub fn run(args: &SimulateArgs, out: &mut impl Write) -> Result<(), CliError> {
             title: &case.title,
             control_loop: case.control_loop,
             horizon_s: case.horizon,
-            runs: done.runs.iter().map(|d| run_report(&case, d)).collect(),
+            runs: done
+                .runs
+                .iter()
+                .map(|d| RunReport::new(&case, &d.run, &d.op, d.certificate.as_ref(), Some(&d.csv)))
+                .collect(),
             figures: &done.figures,
             warnings: &warnings,
         };
@@ -116,47 +96,6 @@ pub fn run(args: &SimulateArgs, out: &mut impl Write) -> Result<(), CliError> {
     }
     writeln!(out)?;
     Ok(())
-}
-
-fn delta0_deg(d: &RunOutput) -> impl Iterator<Item = f64> + '_ {
-    d.op.machines.iter().map(|m| m.delta0.to_degrees())
-}
-
-fn run_report<'a>(case: &'a Case, d: &'a RunOutput) -> RunReport<'a> {
-    let m = &d.run.metrics;
-    RunReport {
-        reading: d.run.reading,
-        controller: d.run.controller,
-        label: label(case, d.run.controller),
-        stable: m.stable,
-        settled: m.settled,
-        lost_synchronism: m.lost_synchronism,
-        settling_time_s: m.settling_time.filter(|_| m.settled),
-        t_final_s: m.t_final,
-        wall_time_s: d.run.wall_time_s,
-        csv: &d.csv,
-        machines: case
-            .machines
-            .iter()
-            .zip(&m.machines)
-            .zip(delta0_deg(d))
-            .map(|((data, metrics), delta0_deg)| MachineReport {
-                name: &data.name,
-                delta0_deg,
-                metrics,
-            })
-            .collect(),
-        certificate: d.certificate.as_ref(),
-    }
-}
-
-/// The verdict, naming a lost machine of an imported network by its name (`lost 31_1 …`).
-fn verdict(case: &Case, run: &Run) -> String {
-    if case.imported.is_some() {
-        run.metrics.verdict_naming(|k| case.machines[k].name.clone())
-    } else {
-        run.metrics.verdict()
-    }
 }
 
 fn table(out: &mut impl Write, case: &Case, done: &[RunOutput]) -> Result<(), CliError> {
@@ -355,4 +294,8 @@ fn certificate_table(out: &mut impl Write, done: &[RunOutput]) -> Result<(), Cli
         )?;
     }
     Ok(())
+}
+
+fn delta0_deg(d: &RunOutput) -> impl Iterator<Item = f64> + '_ {
+    op_delta0_deg(&d.op)
 }

@@ -236,7 +236,7 @@ impl Imported {
 
     /// The `.dyr` machines of the plant's machines, in plant order (the infinite buses left
     /// out).
-    fn dynamic(&self) -> impl Iterator<Item = &Machine> {
+    pub fn dynamic(&self) -> impl Iterator<Item = &Machine> {
         self.machines
             .machines
             .iter()

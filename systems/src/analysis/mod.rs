@@ -86,4 +86,33 @@ pub enum AnalysisError {
     CctOption { option: &'static str, problem: String },
     #[error("cannot start a pool of {threads} worker thread(s): {message}")]
     ThreadPool { threads: usize, message: String },
+    /// Stopped on request ([`Interrupt`]) before every contingency or cell was done.
+    #[error("interrupted: {done} of {total} {unit} done")]
+    Interrupted {
+        done: usize,
+        total: usize,
+        unit: &'static str,
+    },
+}
+
+/// A request to stop a screening or a sweep early (Ctrl-C in the Python bindings). It is
+/// checked before each contingency or cell starts; those under way finish, and the
+/// computation returns [`AnalysisError::Interrupted`] instead of a partial result.
+#[derive(Debug, Default)]
+pub struct Interrupt(std::sync::atomic::AtomicBool);
+
+impl Interrupt {
+    /// No request yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Asks the computation to stop (from any thread).
+    pub fn request(&self) {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    pub fn requested(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
 }

@@ -111,6 +111,9 @@ pub struct Case {
     pub name: String,
     pub title: String,
     pub source: PathBuf,
+    /// The text the case was read from (a screening's fingerprint is of this text, not of
+    /// the file read again; a case built in memory has no file).
+    pub text: std::sync::Arc<str>,
     pub control_loop: ControlLoop,
     pub omega0: f64,
     pub horizon: f64,

@@ -31,20 +31,21 @@ pub use contingency::{
     Contingency, End, Islanding, UnmatchedPattern, at_infinite_bus, contingencies, islanding, select_lines,
 };
 pub use shard::{
-    MergeError, SHARD_FORMAT, Shard, ShardSpec, ShardSpecError, check_contingencies, merge, row_problem,
-    rows_digest,
+    MergeError, SHARD_FORMAT, Shard, ShardSpec, ShardSpecError, check_contingencies, merge, recheck,
+    row_problem, rows_digest,
 };
 
 use std::io;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::AnalysisError;
 use super::cct::{Cct, CctOptions, CctStatus, Reclosing, case_cct};
 use super::run::{Prepared, design, prepare};
+use super::{AnalysisError, Interrupt};
 use crate::cases::{Case, Clearing, ControllerKind, FaultPlace, FaultSequence, LineReading};
 use crate::design_file::DesignedLoop;
 
@@ -347,19 +348,31 @@ impl Screen {
         threads: Option<usize>,
         progress: &(dyn Fn() + Sync),
     ) -> Result<Screening, AnalysisError> {
+        self.run_until(threads, progress, &Interrupt::new())
+    }
+
+    /// [`Screen::run`], stopping early when `interrupt` is requested.
+    pub fn run_until(
+        &self,
+        threads: Option<usize>,
+        progress: &(dyn Fn() + Sync),
+        interrupt: &Interrupt,
+    ) -> Result<Screening, AnalysisError> {
         let all: Vec<usize> = (0..self.contingencies.len()).collect();
         Ok(Screening {
             identity: self.identity.clone(),
-            rows: self.rows(&all, threads, progress)?,
+            rows: self.rows(&all, threads, progress, interrupt)?,
         })
     }
 
-    /// The rows of the contingencies `indices` (each `< contingencies.len()`), in that order.
+    /// The rows of the contingencies `indices` (each `< contingencies.len()`), in that order;
+    /// [`AnalysisError::Interrupted`] if `interrupt` is requested before all have started.
     pub fn rows(
         &self,
         indices: &[usize],
         threads: Option<usize>,
         progress: &(dyn Fn() + Sync),
+        interrupt: &Interrupt,
     ) -> Result<Vec<Row>, AnalysisError> {
         let shared = design(&self.case, &self.case.controller.run)?;
         let base = prepare(&self.case, LineReading::Single)?;
@@ -371,20 +384,30 @@ impl Screen {
                 threads: n,
                 message: e.to_string(),
             })?;
-        Ok(pool.install(|| {
+        let done = AtomicUsize::new(0);
+        let rows: Option<Vec<Row>> = pool.install(|| {
             indices
                 .par_iter()
                 .map(|&k| {
+                    if interrupt.requested() {
+                        return None;
+                    }
                     let c = &self.contingencies[k];
                     let row = Row {
                         contingency: c.clone(),
                         outcome: self.outcome(c, &base, shared.as_ref()),
                     };
+                    done.fetch_add(1, Ordering::Relaxed);
                     progress();
-                    row
+                    Some(row)
                 })
                 .collect()
-        }))
+        });
+        rows.ok_or_else(|| AnalysisError::Interrupted {
+            done: done.into_inner(),
+            total: indices.len(),
+            unit: "contingencies",
+        })
     }
 
     /// The outcome of one contingency: the topology checks, then one search per controller.
@@ -449,8 +472,19 @@ impl Screen {
         threads: Option<usize>,
         progress: &(dyn Fn() + Sync),
     ) -> Result<Shard, AnalysisError> {
+        self.shard_until(spec, threads, progress, &Interrupt::new())
+    }
+
+    /// [`Screen::shard`], stopping early when `interrupt` is requested.
+    pub fn shard_until(
+        &self,
+        spec: ShardSpec,
+        threads: Option<usize>,
+        progress: &(dyn Fn() + Sync),
+        interrupt: &Interrupt,
+    ) -> Result<Shard, AnalysisError> {
         let indices = spec.indices(self.contingencies.len());
-        let rows = self.rows(&indices, threads, progress)?;
+        let rows = self.rows(&indices, threads, progress, interrupt)?;
         Ok(Shard {
             format: SHARD_FORMAT.into(),
             identity: self.identity.clone(),
@@ -462,9 +496,10 @@ impl Screen {
     }
 }
 
-/// FNV-1a, 64 bit, over the input files of `case` (length, then bytes, file by file).
+/// FNV-1a, 64 bit, over the scenario's text as parsed and the input files it names (length, then
+/// bytes, one after the other).
 fn fingerprint(case: &Case) -> Result<String, ScreenError> {
-    let mut files: Vec<&Path> = vec![&case.source];
+    let mut files: Vec<&Path> = Vec::new();
     if let Some(n) = &case.imported {
         files.extend([n.file.as_path(), n.dynamics.as_path()]);
     }
@@ -483,6 +518,9 @@ fn fingerprint(case: &Case) -> Result<String, ScreenError> {
             h = h.wrapping_mul(0x0000_0100_0000_01b3);
         }
     };
+    // The scenario as parsed, then the files it names, each as its length and bytes.
+    eat(&(case.text.len() as u64).to_le_bytes());
+    eat(case.text.as_bytes());
     for path in files {
         let bytes = grid::io::read_bounded(path)
             .map_err(|e| std::io::Error::other(e.to_string()))

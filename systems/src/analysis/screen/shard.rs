@@ -13,7 +13,8 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::{Contingency, ControllerCct, Outcome, Row, ScreenIdentity, Screening, Status};
+use super::{Contingency, ControllerCct, Outcome, Row, Screen, ScreenIdentity, Screening, Status};
+use crate::cases::Case;
 
 /// The `format` of a shard file; a file with another is not merged.
 pub const SHARD_FORMAT: &str = "pgdsl-screen-shard/2";
@@ -346,6 +347,44 @@ pub fn merge(shards: Vec<(String, Shard)>) -> Result<Screening, MergeError> {
     }
     rows.sort_by_key(|r| r.contingency.index);
     Ok(Screening { identity, rows })
+}
+
+/// The merged rows of `pgdsl merge` against the contingency list of the scenario they name, recomputed: an
+/// error when a row's circuit differs; a warning when the scenario is not here or has changed
+/// since (then only the shards' own digests vouch for the rows).
+pub fn recheck(screening: &Screening) -> Result<Option<String>, MergeError> {
+    let id = &screening.identity;
+    let unchecked = |why: String| {
+        Ok(Some(format!(
+            "{why}: the rows' circuits were checked against the shards' own digests only, not against the scenario's contingency list"
+        )))
+    };
+    let case = match Case::load(&id.scenario) {
+        Ok(case) => case,
+        Err(e) => {
+            return unchecked(format!(
+                "the scenario {} cannot be read here ({e})",
+                id.scenario.display()
+            ));
+        }
+    };
+    let screen = match Screen::new(case, id.options, id.lines.as_deref()) {
+        Ok(s) => s,
+        Err(e) => return unchecked(format!("{}: {e}", id.scenario.display())),
+    };
+    if screen.identity().fingerprint != id.fingerprint {
+        return unchecked(format!(
+            "the scenario {} (or a file it names) has changed since the shards were computed",
+            id.scenario.display()
+        ));
+    }
+    if let Some((index, row, list)) = check_contingencies(&screening.rows, &screen.contingencies) {
+        return Err(MergeError::Inconsistent {
+            file: id.scenario.display().to_string(),
+            problem: format!("contingency {index}: the shards say {row}, the scenario's list {list}"),
+        });
+    }
+    Ok(None)
 }
 
 #[cfg(test)]

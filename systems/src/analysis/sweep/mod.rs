@@ -40,13 +40,14 @@ pub use apply::{DesignConstant, PARAMETER_NAMES, Parameter};
 
 use std::io::{self, Write};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::AnalysisError;
 use super::cct::{Cct, CctOptions, CctStatus, case_cct};
 use super::run::{design, prepare, simulate_case};
+use super::{AnalysisError, Interrupt};
 use crate::cases::{Case, ControllerKind, LineReading};
 use crate::design_file::DesignedLoop;
 use crate::plant::{LossOfSynchronism, Outcome};
@@ -174,6 +175,16 @@ impl Sweep {
         threads: Option<usize>,
         progress: &(dyn Fn() + Sync),
     ) -> Result<SweepResult, AnalysisError> {
+        self.run_until(threads, progress, &Interrupt::new())
+    }
+
+    /// [`Sweep::run`], stopping early (before a cell starts) when `interrupt` is requested.
+    pub fn run_until(
+        &self,
+        threads: Option<usize>,
+        progress: &(dyn Fn() + Sync),
+        interrupt: &Interrupt,
+    ) -> Result<SweepResult, AnalysisError> {
         let shared = design(&self.case, &self.controllers)?;
         let n = threads.unwrap_or(0);
         let pool = rayon::ThreadPoolBuilder::new()
@@ -193,18 +204,23 @@ impl Sweep {
                     .flat_map(move |&c| (0..ny).flat_map(move |iy| (0..nx).map(move |ix| (r, c, iy, ix))))
             })
             .collect();
-        let cells = pool.install(|| {
+        let done = AtomicUsize::new(0);
+        let cells: Option<Vec<Cell>> = pool.install(|| {
             tasks
                 .par_iter()
                 .map(|&(reading, controller, iy, ix)| {
+                    if interrupt.requested() {
+                        return None;
+                    }
                     let (x, y) = (self.x.values[ix], self.y.values[iy]);
                     let outcome = self
                         .cell(shared.as_ref(), reading, controller, x, y)
                         .unwrap_or_else(|e| CellOutcome::Failed {
                             problem: e.to_string(),
                         });
+                    done.fetch_add(1, Ordering::Relaxed);
                     progress();
-                    Cell {
+                    Some(Cell {
                         reading,
                         controller,
                         ix,
@@ -212,10 +228,15 @@ impl Sweep {
                         x,
                         y,
                         outcome,
-                    }
+                    })
                 })
                 .collect()
         });
+        let cells = cells.ok_or_else(|| AnalysisError::Interrupted {
+            done: done.into_inner(),
+            total: tasks.len(),
+            unit: "cells",
+        })?;
         Ok(SweepResult {
             name: self.name.clone(),
             title: self.title.clone(),

@@ -71,7 +71,7 @@ impl Case {
             file: source.to_path_buf(),
             source: Box::new(e),
         })?;
-        Loader { file: source }.case(file)
+        Loader { file: source }.case(file, text)
     }
 }
 
@@ -175,7 +175,7 @@ impl Loader<'_> {
         })
     }
 
-    pub fn case(&self, f: CaseFile) -> Result<Case, CaseError> {
+    pub fn case(&self, f: CaseFile, text: &str) -> Result<Case, CaseError> {
         if let Some(problem) = not_a_file_stem(&f.name) {
             return Err(self.invalid("name", problem));
         }
@@ -271,6 +271,7 @@ impl Loader<'_> {
             name: f.name,
             title: f.title,
             source: self.file.to_path_buf(),
+            text: text.into(),
             control_loop,
             omega0,
             horizon,
