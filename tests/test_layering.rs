@@ -25,7 +25,7 @@ const SYSTEMS_LAYERS: [&[&str]; 5] = [
 ];
 
 /// The workspace crates, lowest first, with the workspace crates each may depend on.
-const CRATES: [(&str, &[&str]); 6] = [
+const CRATES: [(&str, &[&str]); 7] = [
     ("pgdsl-macros", &[]),
     ("grid", &[]),
     ("plant", &["grid"]),
@@ -34,6 +34,11 @@ const CRATES: [(&str, &[&str]); 6] = [
     (
         "pgdsl-suite",
         &["pgdsl", "pgdsl-macros", "systems", "grid", "plant"],
+    ),
+    // The Python bindings wrap the suite's layers; nothing depends on them.
+    (
+        "pgdsl-python",
+        &["pgdsl-suite", "pgdsl", "pgdsl-macros", "systems", "grid", "plant"],
     ),
 ];
 
@@ -149,6 +154,7 @@ fn crates_depend_only_on_lower_crates() {
         ("pgdsl", "pgdsl/Cargo.toml"),
         ("systems", "systems/Cargo.toml"),
         ("pgdsl-suite", "Cargo.toml"),
+        ("pgdsl-python", "python/Cargo.toml"),
     ];
     for (name, manifest) in manifests {
         let Ok(text) = std::fs::read_to_string(root().join(manifest)) else {
