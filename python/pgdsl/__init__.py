@@ -88,7 +88,7 @@ def _call(progress: Progress, what: str, f: Callable[[Optional[Callable[[int, in
 
 # pandas 3 parses floats exactly by default (and deprecates asking for it); before 3 it
 # must be asked for.
-_EXACT = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+_EXACT: Dict[str, Any] = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
 
 
 def _csv(text: str) -> pd.DataFrame:
@@ -300,7 +300,7 @@ class Simulation:
 
 
 def _trace(columns: List[str], data: List[Any]) -> pd.DataFrame:
-    values = {}
+    values: Dict[str, Any] = {}
     for name, column in zip(columns, data):
         if isinstance(column, (bytes, bytearray)):
             values[name] = np.frombuffer(column, dtype="<f8")
