@@ -81,6 +81,22 @@ const SYSTEMS: &[System] = &[
         bus: "10",
         line: "7-8",
     },
+    // Kundur with typical SEXS or IEEET1 exciters in place of EXDC2: the library's exciters
+    // that no shipped network has (data/networks/README.md).
+    System {
+        name: "kundur_sexs",
+        network: "../networks/psse/kundur/kundur.raw",
+        dynamics: "../networks/psse/kundur/kundur_sexs.dyr",
+        bus: "10",
+        line: "7-8",
+    },
+    System {
+        name: "kundur_ieeet1",
+        network: "../networks/psse/kundur/kundur.raw",
+        dynamics: "../networks/psse/kundur/kundur_ieeet1.dyr",
+        bus: "10",
+        line: "7-8",
+    },
     System {
         name: "ieee14",
         network: "../networks/psse/ieee14/ieee14.raw",

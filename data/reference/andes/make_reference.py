@@ -67,6 +67,16 @@ SYSTEMS = OrderedDict([
     ('kundur_full', dict(case='data/networks/psse/kundur/kundur.raw',
                          dyr='data/networks/psse/kundur/kundur_full.dyr',
                          fault_bus=10, trip=(7, 8, '1'), h=1 / 9600)),
+    # kundur_full with each EXDC2 replaced by a typical SEXS or IEEET1 (the project's own
+    # files, data/networks/README.md): the two library exciters no shipped network has.
+    ('kundur_sexs', dict(case='data/networks/psse/kundur/kundur.raw',
+                         dyr='data/networks/psse/kundur/kundur_sexs.dyr',
+                         fault_bus=10, trip=(7, 8, '1'), h=1 / 1200)),
+    # h = 1/9600 s as for kundur_full: at 1/1200 s the bus fault's h-against-2h check
+    # differed by 0.12 degrees (the exciter-limiter sensitivity of README.md).
+    ('kundur_ieeet1', dict(case='data/networks/psse/kundur/kundur.raw',
+                           dyr='data/networks/psse/kundur/kundur_ieeet1.dyr',
+                           fault_bus=10, trip=(7, 8, '1'), h=1 / 9600)),
     ('kundur_gencls', dict(case='data/networks/psse/kundur/kundur.raw',
                            dyr='data/networks/psse/kundur/kundur_gencls.dyr',
                            fault_bus=10, trip=(7, 8, '1'), h=1 / 1200)),

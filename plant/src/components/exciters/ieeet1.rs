@@ -37,7 +37,9 @@
 //!   (`ieeet1.py:103-115`).
 //! - `Switch` is not used (PSS/E, ANDES "switch unused in PSS/E", PowerWorld "not used").
 //!
-//! None of the shipped files has an IEEET1. [`Ieeet1::andes`] gives ANDES's reading.
+//! None of the published files here has an IEEET1; `data/networks/psse/kundur/kundur_ieeet1.dyr`
+//! puts typical ones on Kundur's machines, and `tests/test_reference_andes_standard.rs` compares
+//! them with ANDES. [`Ieeet1::andes`] gives ANDES's reading.
 
 use std::path::Path;
 

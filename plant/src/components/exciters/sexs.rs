@@ -23,7 +23,9 @@
 //! # PSS/E and ANDES
 //! ANDES 2.0's SEXS (`andes/models/exciter/sexs.py:50-81`) is the same: `LeadLag(TA, TB,
 //! zero_out)` and `LagAntiWindup(K, TE, EMIN, EMAX)`, `vref = v + vf0/K`; its `vrange`s only
-//! warn. No difference is known. None of the shipped files has a SEXS.
+//! warn. No difference is known. None of the published files here has a SEXS;
+//! `data/networks/psse/kundur/kundur_sexs.dyr` puts typical ones on Kundur's machines, and
+//! `tests/test_reference_andes_standard.rs` compares them with ANDES.
 
 use std::path::Path;
 
