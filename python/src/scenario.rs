@@ -11,9 +11,11 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 use serde::Serialize;
 use systems::analysis::screen::{Screening, Shard, ShardSpec, merge, recheck};
 use systems::analysis::{
-    Cct, CctOptions, Reclosing, Screen, ScreenOptions, Sweep, case_cct, design, prepare,
+    AnalysisError, Cct, CctOptions, Interrupt, Prepared, Reclosing, Screen, ScreenOptions, Sweep, case_cct,
+    design, prepare,
 };
 use systems::cases::{Case, ControllerKind, LineReading};
+use systems::design_file::DesignedLoop;
 use systems::plant::MACHINE_COLUMNS;
 
 use crate::errors;
@@ -131,23 +133,9 @@ impl Scenario {
         let case = &self.case;
         let total = case.readings.len() * case.controller.run.len();
         let done = interruptible(py, total, progress, |interrupt, step| {
-            let design = design(case, &case.controller.run)?;
-            let mut runs = Vec::with_capacity(total);
-            for &reading in &case.readings {
-                let prepared = prepare(case, reading)?;
-                for &kind in &case.controller.run {
-                    if interrupt.requested() {
-                        return Err(systems::analysis::AnalysisError::Interrupted {
-                            done: runs.len(),
-                            total,
-                            unit: "runs",
-                        });
-                    }
-                    runs.push(simulate_one(case, &prepared, kind, design.as_ref(), certificate)?);
-                    step();
-                }
-            }
-            Ok(runs)
+            each_run(case, interrupt, step, "runs", |prepared, kind, design| {
+                simulate_one(case, prepared, kind, design, certificate)
+            })
         })?
         .map_err(errors::analysis)?;
         let out = PyList::empty(py);
@@ -219,30 +207,22 @@ impl Scenario {
         let case = &self.case;
         let total = case.readings.len() * case.controller.run.len();
         let rows = interruptible(py, total, progress, |interrupt, step| {
-            let design = design(case, &case.controller.run)?;
-            let mut rows = Vec::with_capacity(total);
-            for &reading in &case.readings {
-                let prepared = prepare(case, reading)?;
-                for &controller in &case.controller.run {
-                    if interrupt.requested() {
-                        return Err(systems::analysis::AnalysisError::Interrupted {
-                            done: rows.len(),
-                            total,
-                            unit: "searches",
-                        });
-                    }
+            each_run(
+                case,
+                interrupt,
+                step,
+                "searches",
+                |prepared, controller, design| {
                     let started = std::time::Instant::now();
-                    let cct = case_cct(case, &prepared, controller, design.as_ref(), &options)?;
-                    rows.push(CctRow {
-                        reading,
+                    let cct = case_cct(case, prepared, controller, design, &options)?;
+                    Ok(CctRow {
+                        reading: prepared.study.reading,
                         controller,
                         cct,
                         wall_time_s: started.elapsed().as_secs_f64(),
-                    });
-                    step();
-                }
-            }
-            Ok(rows)
+                    })
+                },
+            )
         })?
         .map_err(errors::analysis)?;
         json(&rows)
@@ -310,6 +290,36 @@ impl Scenario {
             self.case.source.display().to_string()
         )
     }
+}
+
+/// `f` for every controller on every reading of `case` (the design made once, each reading
+/// prepared once), in the order reading × controller, calling `step` after each; stops before
+/// the next one once `interrupt` is requested.
+fn each_run<R>(
+    case: &Case,
+    interrupt: &Interrupt,
+    step: &(dyn Fn() + Sync),
+    unit: &'static str,
+    f: impl Fn(&Prepared, ControllerKind, Option<&DesignedLoop>) -> Result<R, AnalysisError>,
+) -> Result<Vec<R>, AnalysisError> {
+    let design = design(case, &case.controller.run)?;
+    let total = case.readings.len() * case.controller.run.len();
+    let mut out = Vec::with_capacity(total);
+    for &reading in &case.readings {
+        let prepared = prepare(case, reading)?;
+        for &kind in &case.controller.run {
+            if interrupt.requested() {
+                return Err(AnalysisError::Interrupted {
+                    done: out.len(),
+                    total,
+                    unit,
+                });
+            }
+            out.push(f(&prepared, kind, design.as_ref())?);
+            step();
+        }
+    }
+    Ok(out)
 }
 
 /// A sweep file run (`pgdsl sweep`): `(JSON of the result, text of its CSV)`.

@@ -116,3 +116,46 @@ impl Interrupt {
         self.0.load(std::sync::atomic::Ordering::Relaxed)
     }
 }
+
+/// `f` of every item, in order, on a pool of `threads` worker threads (`None`: one per core):
+/// `progress` after each item, and none started once `interrupt` is requested (then
+/// [`AnalysisError::Interrupted`], counting `unit`s). What screenings and sweeps share.
+pub(crate) fn par_map_until<T: Sync, R: Send>(
+    items: &[T],
+    threads: Option<usize>,
+    progress: &(dyn Fn() + Sync),
+    interrupt: &Interrupt,
+    unit: &'static str,
+    f: impl Fn(&T) -> R + Sync,
+) -> Result<Vec<R>, AnalysisError> {
+    use rayon::prelude::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let n = threads.unwrap_or(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .map_err(|e| AnalysisError::ThreadPool {
+            threads: n,
+            message: e.to_string(),
+        })?;
+    let done = AtomicUsize::new(0);
+    let out: Option<Vec<R>> = pool.install(|| {
+        items
+            .par_iter()
+            .map(|item| {
+                if interrupt.requested() {
+                    return None;
+                }
+                let r = f(item);
+                done.fetch_add(1, Ordering::Relaxed);
+                progress();
+                Some(r)
+            })
+            .collect()
+    });
+    out.ok_or_else(|| AnalysisError::Interrupted {
+        done: done.into_inner(),
+        total: items.len(),
+        unit,
+    })
+}

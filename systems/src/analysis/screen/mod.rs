@@ -37,15 +37,13 @@ pub use shard::{
 
 use std::io;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::cct::{Cct, CctOptions, CctStatus, Reclosing, case_cct};
 use super::run::{Prepared, design, prepare};
-use super::{AnalysisError, Interrupt};
+use super::{AnalysisError, Interrupt, par_map_until};
 use crate::cases::{Case, Clearing, ControllerKind, FaultPlace, FaultSequence, LineReading};
 use crate::design_file::DesignedLoop;
 
@@ -376,37 +374,12 @@ impl Screen {
     ) -> Result<Vec<Row>, AnalysisError> {
         let shared = design(&self.case, &self.case.controller.run)?;
         let base = prepare(&self.case, LineReading::Single)?;
-        let n = threads.unwrap_or(0);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| AnalysisError::ThreadPool {
-                threads: n,
-                message: e.to_string(),
-            })?;
-        let done = AtomicUsize::new(0);
-        let rows: Option<Vec<Row>> = pool.install(|| {
-            indices
-                .par_iter()
-                .map(|&k| {
-                    if interrupt.requested() {
-                        return None;
-                    }
-                    let c = &self.contingencies[k];
-                    let row = Row {
-                        contingency: c.clone(),
-                        outcome: self.outcome(c, &base, shared.as_ref()),
-                    };
-                    done.fetch_add(1, Ordering::Relaxed);
-                    progress();
-                    Some(row)
-                })
-                .collect()
-        });
-        rows.ok_or_else(|| AnalysisError::Interrupted {
-            done: done.into_inner(),
-            total: indices.len(),
-            unit: "contingencies",
+        par_map_until(indices, threads, progress, interrupt, "contingencies", |&k| {
+            let c = &self.contingencies[k];
+            Row {
+                contingency: c.clone(),
+                outcome: self.outcome(c, &base, shared.as_ref()),
+            }
         })
     }
 

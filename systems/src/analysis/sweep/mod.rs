@@ -40,14 +40,12 @@ pub use apply::{DesignConstant, PARAMETER_NAMES, Parameter};
 
 use std::io::{self, Write};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rayon::prelude::*;
 use serde::Serialize;
 
 use super::cct::{Cct, CctOptions, CctStatus, case_cct};
 use super::run::{design, prepare, simulate_case};
-use super::{AnalysisError, Interrupt};
+use super::{AnalysisError, Interrupt, par_map_until};
 use crate::cases::{Case, ControllerKind, LineReading};
 use crate::design_file::DesignedLoop;
 use crate::plant::{LossOfSynchronism, Outcome};
@@ -186,14 +184,6 @@ impl Sweep {
         interrupt: &Interrupt,
     ) -> Result<SweepResult, AnalysisError> {
         let shared = design(&self.case, &self.controllers)?;
-        let n = threads.unwrap_or(0);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| AnalysisError::ThreadPool {
-                threads: n,
-                message: e.to_string(),
-            })?;
         let (nx, ny) = (self.x.values.len(), self.y.values.len());
         let tasks: Vec<(LineReading, ControllerKind, usize, usize)> = self
             .readings
@@ -204,39 +194,30 @@ impl Sweep {
                     .flat_map(move |&c| (0..ny).flat_map(move |iy| (0..nx).map(move |ix| (r, c, iy, ix))))
             })
             .collect();
-        let done = AtomicUsize::new(0);
-        let cells: Option<Vec<Cell>> = pool.install(|| {
-            tasks
-                .par_iter()
-                .map(|&(reading, controller, iy, ix)| {
-                    if interrupt.requested() {
-                        return None;
-                    }
-                    let (x, y) = (self.x.values[ix], self.y.values[iy]);
-                    let outcome = self
-                        .cell(shared.as_ref(), reading, controller, x, y)
-                        .unwrap_or_else(|e| CellOutcome::Failed {
-                            problem: e.to_string(),
-                        });
-                    done.fetch_add(1, Ordering::Relaxed);
-                    progress();
-                    Some(Cell {
-                        reading,
-                        controller,
-                        ix,
-                        iy,
-                        x,
-                        y,
-                        outcome,
-                    })
-                })
-                .collect()
-        });
-        let cells = cells.ok_or_else(|| AnalysisError::Interrupted {
-            done: done.into_inner(),
-            total: tasks.len(),
-            unit: "cells",
-        })?;
+        let cells = par_map_until(
+            &tasks,
+            threads,
+            progress,
+            interrupt,
+            "cells",
+            |&(reading, controller, iy, ix)| {
+                let (x, y) = (self.x.values[ix], self.y.values[iy]);
+                let outcome = self
+                    .cell(shared.as_ref(), reading, controller, x, y)
+                    .unwrap_or_else(|e| CellOutcome::Failed {
+                        problem: e.to_string(),
+                    });
+                Cell {
+                    reading,
+                    controller,
+                    ix,
+                    iy,
+                    x,
+                    y,
+                    outcome,
+                }
+            },
+        )?;
         Ok(SweepResult {
             name: self.name.clone(),
             title: self.title.clone(),
