@@ -78,7 +78,7 @@ fn the_paper_network_gives_the_printed_93_and_101() {
 fn the_shipped_designs_are_what_the_command_writes() {
     let dir = std::env::temp_dir().join(format!("pgdsl-netdesign-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let designs: [(&str, &[&str]); 2] = [
+    let designs: [(&str, &[&str]); 4] = [
         (
             "ieee39_excitation",
             &[
@@ -97,6 +97,30 @@ fn the_shipped_designs_are_what_the_command_writes() {
                 "data/networks/psse/npcc/npcc.raw",
                 "--dynamics",
                 "data/networks/psse/npcc/npcc_full.dyr",
+            ],
+        ),
+        (
+            "ieee39_practical",
+            &[
+                "--network",
+                "data/networks/matpower/case39.m",
+                "--dynamics",
+                "data/networks/psse/ieee39/ieee39.dyr",
+                "--infinite",
+                "39:1",
+                "--method",
+                "practical",
+            ],
+        ),
+        (
+            "npcc_practical",
+            &[
+                "--network",
+                "data/networks/psse/npcc/npcc.raw",
+                "--dynamics",
+                "data/networks/psse/npcc/npcc_full.dyr",
+                "--method",
+                "practical",
             ],
         ),
     ];
@@ -251,4 +275,31 @@ fn what_cannot_be_designed_is_named() {
     ]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("expected a factor like `1.2x`"));
+}
+
+/// The practical method (docs/theory.md §7) on IEEE 39 and NPCC: the same bounds' theory with
+/// every machine's ε, ρ, c chosen at the paper's L2 level. The largest gain falls from 5e7
+/// (IEEE 39, the paper's constants over the same n−1 bounds) and 1e10 (NPCC) to the order of
+/// 1e3, and the laws, evaluated continuously on the one-axis machines they were designed on,
+/// hold and settle the scenarios' faults; the standard controls on the same machines are the
+/// comparison.
+#[test]
+fn the_practical_designs_settle_with_gains_of_the_order_of_a_thousand() {
+    use systems::network_design::constants::largest_gains;
+    for (scenario, largest) in [
+        ("data/scenarios/ieee39_practical.toml", 1.5e3),
+        ("data/scenarios/npcc_practical.toml", 5e3),
+    ] {
+        let (case, prepared, design, closed, _) = closed_and_open(scenario, false);
+        let design = design.unwrap();
+        let gains = largest_gains(&design);
+        let max = gains.iter().copied().fold(0.0, f64::max);
+        assert!(max < largest, "{scenario}: largest gain {max:e}");
+        // At most the level of the paper's constants.
+        assert!(design.solution().mu.l2 <= 1.5831434944115277e-2 * (1.0 + 1e-12));
+        assert!(closed.metrics.settled, "{scenario}: {}", closed.metrics.verdict());
+        assert!(closed.metrics.settling_time.unwrap() < 6.0, "{scenario}");
+        let standard = simulate_case(&case, &prepared, ControllerKind::Standard, None, false).unwrap();
+        assert!(standard.metrics.stable, "{scenario}");
+    }
 }

@@ -11,7 +11,7 @@ use systems::design_file::ControlLoop;
 use systems::imported::{ImportOptions, Imported, Islands};
 use systems::network_design::bounds::{BoundAssumptions, EqMax, Exchange, Topologies};
 use systems::network_design::{
-    DesignedMachine, Excluded, NetworkDesignError, NetworkDesignOptions, design_network,
+    DesignedMachine, Excluded, Method, NetworkDesignError, NetworkDesignOptions, design_network,
 };
 
 use crate::errors;
@@ -104,6 +104,7 @@ pub fn design_network_json(
             },
             constants: None,
             machines,
+            method: Method::Paper,
         };
         let design = design_network(&imported, &options).map_err(errors::network_design)?;
         let report = DesignReport::new(&design.file).map_err(errors::design_file)?;

@@ -10,8 +10,10 @@ use serde::Serialize;
 use systems::design_file::{ControlLoop, DesignFile};
 use systems::imported::{ImportOptions, Imported, Islands};
 use systems::network_design::bounds::{BoundAssumptions, EqMax, Exchange, SubsystemBounds, Topologies};
+use systems::network_design::constants::trade_off;
 use systems::network_design::{
-    DesignedMachine, Excluded, NetworkDesign, NetworkDesignError, NetworkDesignOptions, design_network,
+    ChosenSummary, DesignedMachine, Excluded, Method, NetworkDesign, NetworkDesignError,
+    NetworkDesignOptions, design_network,
 };
 
 use super::{CliError, write_file, write_warnings};
@@ -45,9 +47,22 @@ pub struct DesignArgs {
     /// (18): the largest E'_q, `1.2x` (times its operating value) or `1.3` (p.u., every machine).
     #[arg(long, default_value = "1.2x", value_parser = parse_e_q_max)]
     e_q_max: EqMax,
-    /// (18): the topologies the couplings are taken over: `intact`, `n-1`, `n-1+faults`.
-    #[arg(long, default_value = "n-1+faults", value_parser = parse_topologies)]
-    topologies: Topologies,
+    /// (18): the topologies the couplings are taken over: `intact`, `n-1`, `n-1+faults`;
+    /// default `n-1+faults` for `--method paper`, `n-1` for `--method practical`.
+    #[arg(long, value_parser = parse_topologies)]
+    topologies: Option<Topologies>,
+    /// `paper` (the shared constants as given) or `practical` (every machine's ε, ρ, c chosen
+    /// for the smallest largest gain at the L2 level `--mu`; docs/theory.md §7).
+    #[arg(long, default_value = "paper", value_parser = parse_method)]
+    method: String,
+    /// `--method practical`: the L2 level μ (eq. (59)) to meet; default the level of the
+    /// starting constants (the paper's: 1.583e-2).
+    #[arg(long)]
+    mu: Option<f64>,
+    /// `--method practical`: also print the trade-off, the largest gain the search reaches at
+    /// 1/4, 1/2, 1, 2, 4 and 16 times the level.
+    #[arg(long)]
+    trade_off: bool,
     /// (19): the field rises at most to this multiple of E_q.
     #[arg(long, default_value_t = 5.0)]
     field_ceiling: f64,
@@ -93,6 +108,29 @@ fn parse_e_q_max(s: &str) -> Result<EqMax, String> {
     match s.strip_suffix('x') {
         Some(f) => Ok(EqMax::OperatingPointTimes(value(f)?)),
         None => Ok(EqMax::Absolute(value(s)?)),
+    }
+}
+
+fn parse_method(s: &str) -> Result<String, String> {
+    match s {
+        "paper" | "practical" => Ok(s.to_string()),
+        _ => Err(format!("`{s}`: expected `paper` or `practical`")),
+    }
+}
+
+impl DesignArgs {
+    fn method(&self) -> Result<Method, CliError> {
+        match (self.method.as_str(), self.mu) {
+            ("practical", mu_l2) => Ok(Method::Practical { mu_l2 }),
+            (_, Some(_)) => Err(CliError::Usage(
+                "--mu sets the L2 level of --method practical; the paper's method takes its constants as given".into(),
+            )),
+            _ => Ok(Method::Paper),
+        }
+    }
+
+    fn topologies(&self) -> Result<Topologies, CliError> {
+        Ok(self.topologies.unwrap_or(self.method()?.default_topologies()))
     }
 }
 
@@ -144,13 +182,14 @@ pub fn run(args: &DesignArgs, out: &mut impl Write) -> Result<(), CliError> {
         assumptions: BoundAssumptions {
             exchange: Exchange::Network {
                 e_q_max: args.e_q_max,
-                topologies: args.topologies,
+                topologies: args.topologies()?,
             },
             field_ceiling: args.field_ceiling,
             t_d0_uncertainty: args.t_d0_uncertainty,
         },
         constants,
         machines: (!args.machines.is_empty()).then(|| args.machines.clone()),
+        method: args.method()?,
     };
     let design = design_network(&imported, &options)?;
     let report = DesignReport::new(&design.file)?;
@@ -171,6 +210,8 @@ pub fn run(args: &DesignArgs, out: &mut impl Write) -> Result<(), CliError> {
             design: &report,
             written: args.write.clone(),
             warnings: &imported.warnings,
+            method: design.method,
+            chosen: design.chosen,
         };
         serde_json::to_writer_pretty(&mut *out, &json)?;
         writeln!(out)?;
@@ -213,8 +254,14 @@ fn command_line(args: &DesignArgs) -> String {
         EqMax::OperatingPointTimes(f) => c.push_str(&format!(" --e-q-max {f}x")),
         EqMax::Absolute(v) => c.push_str(&format!(" --e-q-max {v}")),
     }
-    if args.topologies != Topologies::LineOutagesAndBusFaults {
-        c.push_str(&format!(" --topologies {}", args.topologies.name()));
+    if args.method != "paper" {
+        c.push_str(&format!(" --method {}", args.method));
+    }
+    if let Some(mu) = args.mu {
+        c.push_str(&format!(" --mu {mu}"));
+    }
+    if let Some(t) = args.topologies {
+        c.push_str(&format!(" --topologies {}", t.name()));
     }
     if args.field_ceiling != 5.0 {
         c.push_str(&format!(" --field-ceiling {}", args.field_ceiling));
@@ -241,6 +288,8 @@ struct NetworkJson<'a> {
     design: &'a DesignReport,
     written: Option<PathBuf>,
     warnings: &'a [String],
+    method: Method,
+    chosen: Option<ChosenSummary>,
 }
 
 fn write_table(
@@ -300,5 +349,23 @@ fn write_table(
     if let Some(path) = &args.write {
         writeln!(out, "design file written: {}", path.display())?;
     }
+    if let (true, Some(chosen)) = (args.trade_off, &design.chosen) {
+        let levels: Vec<f64> = TRADE_OFF_LEVELS.iter().map(|f| f * chosen.mu_l2).collect();
+        let curve = trade_off(&design.file, &levels)?;
+        writeln!(
+            out,
+            "\ntrade-off (docs/theory.md §7): L2 level μ and the largest gain the search reaches"
+        )?;
+        for (f, p) in TRADE_OFF_LEVELS.iter().zip(&curve) {
+            writeln!(
+                out,
+                "  μ = {:.4e} ({f} x): largest gain {:.4e}",
+                p.mu_l2, p.largest_gain
+            )?;
+        }
+    }
     Ok(())
 }
+
+/// The levels of `--trade-off`, as multiples of the design's.
+const TRADE_OFF_LEVELS: [f64; 6] = [0.25, 0.5, 1.0, 2.0, 4.0, 16.0];

@@ -128,6 +128,10 @@ pub enum CertificateError {
     EmptyTrace,
     #[error("machine {machine}: I_q = {i_q} at t = {t} s; the excitation input (62) is undefined there")]
     ZeroCurrent { machine: usize, t: f64, i_q: f64 },
+    #[error(
+        "machine `{name}` is a library machine ({model}): the certificate checks the design model's inequality (50)/(83) with its interconnection γ_i of (16), which only the paper's machine records; run the scenario with `machines = \"paper\"` for the certificate"
+    )]
+    LibraryMachine { name: String, model: String },
 }
 
 /// Relative tolerance of the inequality check: the terms are evaluated in
@@ -161,6 +165,17 @@ pub fn excitation(
     disturbance: &Disturbance,
 ) -> Result<Certificate, CertificateError> {
     let n = check_counts(plant, designed.controllers.len(), placement, trace)?;
+    // A library machine records no γ_i (NaN): a comparison with NaN is false, and the report
+    // would say "never exceeded" of a bound it never checked.
+    if let Some(&i) = placement
+        .iter()
+        .find(|&&i| !matches!(plant.generators()[i], crate::plant::Generator::Paper))
+    {
+        return Err(CertificateError::LibraryMachine {
+            name: plant.machines()[i].name.clone(),
+            model: plant.generators()[i].describe(),
+        });
+    }
     let mut points = Vec::with_capacity(trace.len());
     for (k, &t) in trace.t.iter().enumerate() {
         let d = disturbance.values(n, t);
@@ -365,10 +380,13 @@ fn check<S: Subsystem>(
             let mut round_off = false;
             if fails {
                 // A verdict must survive the round-off of the recorded state.
+                // A coordinate within that round-off of zero (δ − δ0 at rest) may be zero.
                 round_off = (0..p.x.len()).any(|k| {
-                    [-1.0, 1.0].iter().any(|sign| {
+                    let h = STATE_ULPS * f64::EPSILON * p.x[k].abs().max(1.0);
+                    let zero = (p.x[k].abs() <= h).then_some(0.0);
+                    [p.x[k] - h, p.x[k] + h].into_iter().chain(zero).any(|value| {
                         let mut x = p.x.clone();
-                        x[k] += sign * STATE_ULPS * f64::EPSILON * x[k].abs().max(1.0);
+                        x[k] = value;
                         let mut perturbed = states.clone();
                         perturbed[i] = x.clone();
                         relative_slack(c, plans, i, &perturbed, &x, p) >= -TOLERANCE

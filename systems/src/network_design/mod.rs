@@ -11,6 +11,7 @@
 //!   paper's of the loop (Section 5.1 or 5.2, `data/design/`).
 
 pub mod bounds;
+pub mod constants;
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -35,6 +36,37 @@ pub struct NetworkDesignOptions {
     pub constants: Option<Design>,
     /// Machines to design, by name (`"30_1"`); `None`: every machine that can carry the loop.
     pub machines: Option<Vec<String>>,
+    pub method: Method,
+}
+
+/// How the design constants are set (`docs/theory.md` §7).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Method {
+    /// The paper's: the shared constants as given, the same for every machine.
+    Paper,
+    /// Every machine's `ε, ρ, c` chosen to minimize the largest gain at the L2 level `mu_l2`
+    /// ([`constants::choose_constants`]); `None`: the level of the starting constants.
+    Practical { mu_l2: Option<f64> },
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Paper => "paper",
+            Method::Practical { .. } => "practical",
+        }
+    }
+
+    /// The topologies the bounds cover unless told otherwise: the paper's method every
+    /// network a screening passes through (fault-on ones included), the practical method
+    /// the post-fault ones (`docs/theory.md` §7).
+    pub fn default_topologies(self) -> bounds::Topologies {
+        match self {
+            Method::Paper => bounds::Topologies::LineOutagesAndBusFaults,
+            Method::Practical { .. } => bounds::Topologies::LineOutages,
+        }
+    }
 }
 
 impl NetworkDesignOptions {
@@ -44,6 +76,7 @@ impl NetworkDesignOptions {
             assumptions: BoundAssumptions::default(),
             constants: None,
             machines: None,
+            method: Method::Paper,
         }
     }
 }
@@ -79,6 +112,20 @@ pub struct NetworkDesign {
     pub designed: DesignedLoop,
     /// The import's warnings ([`Imported::warnings`]), written into the file's header.
     pub warnings: Vec<String>,
+    pub method: Method,
+    /// The practical method's search: the level, τ and the number of designs it evaluated.
+    pub chosen: Option<ChosenSummary>,
+}
+
+/// What the practical method's search did.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ChosenSummary {
+    pub mu_l2: f64,
+    pub tau: f64,
+    pub evaluations: usize,
+    /// The largest gain before (the starting constants at the same level) and after.
+    pub largest_gain_before: f64,
+    pub largest_gain: f64,
 }
 
 /// Why a network cannot be designed.
@@ -275,8 +322,22 @@ pub fn design_network(
         printed_mu_times_2pi: None,
     };
     // What `simulate` will read: the written text, parsed and validated like any design file.
-    let file = DesignFile::parse(&draft.to_toml(&[]), &network)?;
-    let designed = file.design()?;
+    let mut file = DesignFile::parse(&draft.to_toml(&[]), &network)?;
+    let mut designed = file.design()?;
+    let mut search = None;
+    if let Method::Practical { mu_l2 } = options.method {
+        let mu_l2 = mu_l2.unwrap_or(designed.solution().mu.l2);
+        let result = constants::choose_constants(&file, mu_l2)?;
+        search = Some(ChosenSummary {
+            mu_l2,
+            tau: result.tau,
+            evaluations: result.evaluations,
+            largest_gain_before: result.largest_gain_start,
+            largest_gain: result.largest_gain(),
+        });
+        file = DesignFile::parse(&result.file.to_toml(&[]), &network)?;
+        designed = file.design()?;
+    }
     let machines = chosen
         .iter()
         .zip(constants)
@@ -295,6 +356,8 @@ pub fn design_network(
         file,
         designed,
         warnings: imported.warnings.clone(),
+        method: options.method,
+        chosen: search,
     })
 }
 
@@ -340,6 +403,13 @@ impl NetworkDesign {
             a.field_ceiling, a.t_d0_uncertainty
         ));
         lines.push("  (20) |sin d_ij| <= |sin d_i| + |sin d_j|".into());
+        match &self.chosen {
+            None => lines.push("Method: paper (the shared design constants as given)".into()),
+            Some(c) => lines.push(format!(
+                "Method: practical (docs/theory.md §7): every machine's epsilon, rho, c, tau chosen for the smallest largest gain at an L2 level mu <= {:e} (tau <= {:e}): largest gain {:.4e}, against {:.4e} with the starting constants ({} designs evaluated)",
+                c.mu_l2, c.tau, c.largest_gain, c.largest_gain_before, c.evaluations
+            )),
+        }
         for m in &self.machines {
             lines.push(format!(
                 "  {}: |P_e|max = {:.6} (largest P_ij, j != i), |Q_e|max = {:.6} (largest Q_ij)",
