@@ -55,6 +55,7 @@ fn run(limits: bool, saturation: bool) -> certificate::Certificate {
         &op,
         &designed,
         &[0, 1],
+        &[None, None],
         &result.trace,
         &scenario.disturbance,
     )

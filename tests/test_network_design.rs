@@ -6,7 +6,7 @@ use systems::cases::{Case, ControllerKind, LineReading};
 use systems::design_file::{ControlLoop, DesignedLoop, PAPER_EXCITATION, PAPER_STEAM_VALVE};
 use systems::imported::{ImportOptions, Imported};
 use systems::network_design::bounds::{
-    BoundAssumptions, Coupling, Exchange, Topologies, bound_constants, exchange_bounds,
+    BoundAssumptions, Coupling, Exchange, OwnSpeed, Topologies, bound_constants, exchange_bounds,
 };
 use systems::network_design::{NetworkDesignError, NetworkDesignOptions, design_network};
 
@@ -51,8 +51,9 @@ fn the_paper_network_gives_the_printed_93_and_101() {
         },
         field_ceiling: 5.0,
         t_d0_uncertainty: 0.1,
+        own_speed: OwnSpeed::Bounded,
     };
-    let pairs = exchange_bounds(&assumptions.exchange, None, &[1.0, 1.0]).unwrap();
+    let pairs = exchange_bounds(&assumptions.exchange, OwnSpeed::Bounded, None, &[1.0, 1.0]).unwrap();
     let t_d0: Vec<f64> = study.plant.machines().iter().map(|m| m.t_d0).collect();
     let bounds = bound_constants(&assumptions, &pairs, &t_d0, |i, j| coupling.coupled(i, j)).unwrap();
     let excitation = PAPER_EXCITATION.load().unwrap();
@@ -302,4 +303,38 @@ fn the_practical_designs_settle_with_gains_of_the_order_of_a_thousand() {
         let standard = simulate_case(&case, &prepared, ControllerKind::Standard, None, false).unwrap();
         assert!(standard.metrics.stable, "{scenario}");
     }
+}
+
+/// `--mu` belongs to the practical method; `--trade-off` prints the curve, which never rises
+/// as the level loosens.
+#[test]
+fn the_practical_method_options_are_checked_and_the_trade_off_is_printed() {
+    let base = [
+        "design",
+        "--network",
+        "data/networks/matpower/case39.m",
+        "--dynamics",
+        "data/networks/psse/ieee39/ieee39.dyr",
+        "--infinite",
+        "39:1",
+    ];
+    let o = pgdsl(&[&base[..], &["--mu", "0.1"]].concat());
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--mu sets the L2 level of --method practical"),
+        "{err}"
+    );
+    let o = pgdsl(&[&base[..], &["--method", "practical", "--trade-off"]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let gains: Vec<f64> = out
+        .lines()
+        .filter(|l| l.trim_start().starts_with("μ ="))
+        .filter_map(|l| l.split("largest gain ").nth(1))
+        .map(|g| g.trim().parse().unwrap())
+        .collect();
+    assert_eq!(gains.len(), 6, "{out}");
+    assert!(gains.windows(2).all(|w| w[1] <= w[0]), "{gains:?}");
+    assert!(gains[2] < 1e3, "at the paper's level: {gains:?}");
 }

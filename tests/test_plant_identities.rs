@@ -242,6 +242,18 @@ fn lossless_classical_model_conserves_transient_energy() {
 /// difference of `P_e` along the plant's own right-hand side.
 #[test]
 fn inverse_transform_62_linearizes_the_electrical_power() {
+    linearizes_the_electrical_power(false);
+}
+
+/// The practical method's adapter (docs/theory.md §7) adds `T'd0 E'_q² B_ii ω` to `v_f` with
+/// the intact network's `B_ii`: then `ΔP_e' = (1/T'd0)(v_f − ΔP_e) + γ_i + E'_qi² B_ii ω_i`,
+/// and on the intact network the own-speed term `−E'_qi² B_ii ω_i` of γ_i is gone.
+#[test]
+fn the_own_speed_cancellation_adds_exactly_its_term() {
+    linearizes_the_electrical_power(true);
+}
+
+fn linearizes_the_electrical_power(cancel_own_speed: bool) {
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     for k in [1, 3] {
         let case = paper_case(k).unwrap();
@@ -256,16 +268,20 @@ fn inverse_transform_62_linearizes_the_electrical_power() {
         let op = plant.initialize(&study.setpoints).unwrap();
         let file = systems::design_file::PAPER_EXCITATION.load().unwrap();
         let gains = file.printed_gains().expect("the paper's design file prints (94)");
+        let intact = plant.reduce_intact().unwrap();
+        let b_own = |i: usize| cancel_own_speed.then(|| intact.b[(i, i)]);
         let controls: Vec<_> = (0..2)
             .map(|i| {
-                MachineControl::excitation(
-                    Box::new(ExcitationAdapter::new(
-                        linear_excitation_law(gains[i].try_into().unwrap()),
-                        &plant.machines()[i],
-                        &op.machines[i],
-                    )),
-                    Evaluation::Continuous,
-                )
+                let adapter = ExcitationAdapter::new(
+                    linear_excitation_law(gains[i].try_into().unwrap()),
+                    &plant.machines()[i],
+                    &op.machines[i],
+                );
+                let adapter = match b_own(i) {
+                    Some(b) => adapter.cancelling_own_speed(b),
+                    None => adapter,
+                };
+                MachineControl::excitation(Box::new(adapter), Evaluation::Continuous)
             })
             .collect();
         let mut topo = Topology::intact();
@@ -294,7 +310,8 @@ fn inverse_transform_62_linearizes_the_electrical_power() {
                         rows[i].p_e - op.machines[i].p_m0,
                     ];
                     let v_f = gains[i][0] * dev[0] + gains[i][1] * dev[1] + gains[i][2] * dev[2];
-                    let predicted = (v_f - dev[2]) / plant.machines()[i].t_d0 + rows[i].gamma;
+                    let own = b_own(i).map_or(0.0, |b| s.e_q_prime * s.e_q_prime * b * s.omega);
+                    let predicted = (v_f - dev[2]) / plant.machines()[i].t_d0 + rows[i].gamma + own;
                     assert!(
                         (dp_dt - predicted).abs() < 1e-8,
                         "case {k} machine {i}: dP_e/dt = {dp_dt}, (1/T'd0)(v_f − ΔP_e) + γ = {predicted}"

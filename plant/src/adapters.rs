@@ -28,6 +28,11 @@ const I_Q_FLOOR: f64 = 1e-12;
 /// With it (and without saturation) the electrical power obeys
 /// `ΔP_e' = (1/T'd0)(v_f − ΔP_e) + γ_i`, eq. (16)/(33); see
 /// [`excitation_interconnection`](super::interconnection::excitation_interconnection).
+///
+/// With [`cancelling_own_speed`](Self::cancelling_own_speed) the adapter also cancels the
+/// machine's own-speed term `−E'_qi² B_ii ω_i` that (17) leaves in γ_i, with `B_ii` of the
+/// design topology (the practical method, `docs/theory.md` §7): `v_f` is replaced by
+/// `v_f + T'd0 E'_q² B_ii ω`, and then `ΔP_e' = (1/T'd0)(v_f − ΔP_e) + γ_i + E'_qi² B_ii ω_i`.
 pub struct ExcitationAdapter {
     law: ExcitationLaw,
     delta0: f64,
@@ -35,6 +40,7 @@ pub struct ExcitationAdapter {
     x_d_minus_x_d_prime: f64,
     t_d0: f64,
     k_c: f64,
+    own_susceptance: Option<f64>,
 }
 
 impl ExcitationAdapter {
@@ -46,7 +52,21 @@ impl ExcitationAdapter {
             x_d_minus_x_d_prime: machine.x_d - machine.x_d_prime,
             t_d0: machine.t_d0,
             k_c: machine.k_c,
+            own_susceptance: None,
         }
+    }
+
+    /// Also cancels the own-speed term `−E'_q² B_ii ω` with the design topology's driving-point
+    /// susceptance `b_ii` (p.u., negative for an inductive network).
+    pub fn cancelling_own_speed(mut self, b_ii: f64) -> Self {
+        self.own_susceptance = Some(b_ii);
+        self
+    }
+
+    /// The part of `v_f` that cancels the own-speed term at this measurement (0 without).
+    pub fn own_speed_term(&self, m: &LocalMeasurement) -> f64 {
+        self.own_susceptance
+            .map_or(0.0, |b| own_speed_term(self.t_d0, b, m.e_q_prime, m.omega))
     }
 
     /// `x = [δ − δ0, ω, P_e − P_m0]`.
@@ -78,8 +98,14 @@ impl ExcitationAdapter {
 
 impl FieldController for ExcitationAdapter {
     fn field_voltage(&self, m: &LocalMeasurement) -> f64 {
-        self.k_c * self.u_f(m, self.v_f(m))
+        self.k_c * self.u_f(m, self.v_f(m) + self.own_speed_term(m))
     }
+}
+
+/// `T'd0 E'_q² B_ii ω`: what the practical method adds to `v_f` so that the own-speed term
+/// `−E'_q² B_ii ω` of γ_i (16) cancels (`docs/theory.md` §7).
+pub fn own_speed_term(t_d0: f64, b_ii: f64, e_q_prime: f64, omega: f64) -> f64 {
+    t_d0 * e_q_prime * e_q_prime * b_ii * omega
 }
 
 /// A field law shifted by a constant: `E_f = law(m) + offset`. On a library machine the law

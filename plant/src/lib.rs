@@ -108,6 +108,7 @@ mod trace;
 
 pub use adapters::{
     ExcitationAdapter, ExcitationLaw, OffsetField, ValveAdapter, ValveLaw, linear_excitation_law,
+    own_speed_term,
 };
 pub use control::{
     ConstantCommand, ConstantField, Evaluation, FieldController, FieldInput, MachineControl, TurbineInput,

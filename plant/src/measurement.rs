@@ -29,6 +29,9 @@ pub struct LocalMeasurement {
     pub x_e: f64,
     /// `V_t` (p.u.), (13).
     pub v_t: f64,
+    /// `E'_q` (p.u.), the transient EMF: `V_t + j x'_d I` at the terminal, the state itself on
+    /// the paper's machine.
+    pub e_q_prime: f64,
 }
 
 impl LocalMeasurement {
@@ -45,6 +48,7 @@ impl LocalMeasurement {
             p_m: s.p_m,
             x_e: s.x_e,
             v_t: el.v_t,
+            e_q_prime: s.e_q_prime,
         }
     }
 
@@ -85,6 +89,7 @@ impl LocalMeasurement {
             p_m: f64::NAN,
             x_e: f64::NAN,
             v_t: el.v_t,
+            e_q_prime,
         }
     }
 }

@@ -101,6 +101,7 @@ pub fn design_network_json(
                 },
                 field_ceiling,
                 t_d0_uncertainty,
+                own_speed: Default::default(),
             },
             constants: None,
             machines,

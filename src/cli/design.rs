@@ -186,6 +186,7 @@ pub fn run(args: &DesignArgs, out: &mut impl Write) -> Result<(), CliError> {
             },
             field_ceiling: args.field_ceiling,
             t_d0_uncertainty: args.t_d0_uncertainty,
+            own_speed: args.method()?.own_speed(args.control_loop),
         },
         constants,
         machines: (!args.machines.is_empty()).then(|| args.machines.clone()),

@@ -155,12 +155,15 @@ struct Point {
 
 /// The excitation loop's certificate along `trace` (closed loop with the
 /// derived controllers `designed`); subsystem k is plant machine `placement[k]`
-/// ([`crate::controllers::placement`]).
+/// ([`crate::controllers::placement`]). `own_susceptance[k]`: the `B_ii` with which subsystem
+/// k's adapter cancels its own-speed term (the practical method, `docs/theory.md` §7), whose
+/// share of the applied `v_f` and of γ_i the design model does not see.
 pub fn excitation(
     plant: &Plant,
     op: &OperatingPoint,
     designed: &Designed<Excitation>,
     placement: &[usize],
+    own_susceptance: &[Option<f64>],
     trace: &Trace,
     disturbance: &Disturbance,
 ) -> Result<Certificate, CertificateError> {
@@ -180,7 +183,7 @@ pub fn excitation(
     for (k, &t) in trace.t.iter().enumerate() {
         let d = disturbance.values(n, t);
         let mut row = Vec::with_capacity(placement.len());
-        for &i in placement {
+        for (k_sub, &i) in placement.iter().enumerate() {
             let m = &trace.machines[i];
             let data = &plant.machines()[i];
             let o = &op.machines[i];
@@ -195,12 +198,18 @@ pub fn excitation(
             // The applied field voltage seen through the inverse transform (62).
             let v_f =
                 m.e_f[k] * i_q - (data.x_d - data.x_d_prime) * i_q * i_d - o.p_m0 - data.t_d0 * q_e * omega;
+            // The cancelled own-speed term: part of the applied input, not of the law's v_f,
+            // and taken out of γ_i: the design model sees γ_i + E'_q² B_ii ω.
+            let own = own_susceptance.get(k_sub).copied().flatten().map_or(0.0, |b| {
+                crate::plant::own_speed_term(data.t_d0, b, m.e_q_prime[k], omega)
+            });
+            let gamma = m.gamma[k] + own / data.t_d0;
             let saturation = data.saturation_value(m.e_q_prime[k], plant.saturation_enabled());
             row.push(Point {
                 x: vec![m.delta_deg[k].to_radians() - o.delta0, omega, m.p_e[k] - o.p_m0],
-                u: v_f,
-                delta: m.gamma[k] - saturation * i_q / data.t_d0,
-                interconnection: m.gamma[k],
+                u: v_f - own,
+                delta: gamma - saturation * i_q / data.t_d0,
+                interconnection: gamma,
                 d: d[i],
                 limited: m.limits[k].any(),
             });

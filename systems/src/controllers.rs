@@ -151,10 +151,18 @@ pub fn derived_controls(
                     Some(plant.electrical(&net, &op.state))
                 }
             };
-            for (&i, controller) in placement.iter().zip(&d.controllers) {
+            for ((&i, controller), row) in placement.iter().zip(&d.controllers).zip(&design.file.machines) {
                 let law = controller.clone();
                 let law = Box::new(move |x: &[f64; 3]| law.control(x));
                 let m = &plant.machines()[i];
+                // The practical method's own-speed cancellation (docs/theory.md §7).
+                let adapter = |op: &MachineOperatingPoint, law| {
+                    let a = ExcitationAdapter::new(law, m, op);
+                    match row.own_susceptance {
+                        Some(b) => a.cancelling_own_speed(b),
+                        None => a,
+                    }
+                };
                 controls[i] = match (&plant.generators()[i], &steady) {
                     (Generator::Standard(g), Some(el)) => {
                         let m0 = plant.measurement(0.0, &op.state, el, i);
@@ -163,7 +171,7 @@ pub fn derived_controls(
                             p_m0: m0.p_e,
                             ..op.machines[i]
                         };
-                        let adapter = ExcitationAdapter::new(law, m, &design_point);
+                        let adapter = adapter(&design_point, law);
                         let offset = op.machines[i].e_f0 - adapter.field_voltage(&m0);
                         MachineControl {
                             field: FieldInput::Law {
@@ -179,10 +187,7 @@ pub fn derived_controls(
                             },
                         }
                     }
-                    _ => {
-                        let adapter = ExcitationAdapter::new(law, m, &op.machines[i]);
-                        MachineControl::excitation(Box::new(adapter), evaluation)
-                    }
+                    _ => MachineControl::excitation(Box::new(adapter(&op.machines[i], law)), evaluation),
                 };
             }
         }

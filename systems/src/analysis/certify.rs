@@ -118,7 +118,10 @@ pub fn certify(
         source,
     })?;
     let cert = match &design.law {
-        DerivedLaw::Excitation(d) => certificate::excitation(&plant, op, d, &placement, trace, disturbance),
+        DerivedLaw::Excitation(d) => {
+            let own: Vec<Option<f64>> = design.file.machines.iter().map(|m| m.own_susceptance).collect();
+            certificate::excitation(&plant, op, d, &placement, &own, trace, disturbance)
+        }
         DerivedLaw::SteamValve(d) => certificate::steam_valve(&plant, op, d, &placement, trace, disturbance),
     };
     let mu_paper = design.solution().mu.paper;

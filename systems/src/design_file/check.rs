@@ -217,6 +217,16 @@ impl Check {
                 known: LOOPS.map(|(name, _)| format!("\"{name}\"")).join(", "),
             })?;
         let info = loop_info(control_loop);
+        let method = match raw.method.as_deref() {
+            None | Some("paper") => DesignMethod::Paper,
+            Some("practical") => DesignMethod::Practical,
+            Some(other) => {
+                return Err(self.invalid(
+                    "method",
+                    format!("unknown method `{other}`: expected \"paper\" or \"practical\""),
+                ));
+            }
+        };
         let omega0 = self.positive("omega0", raw.omega0)?;
         let printed_mu_times_2pi = raw
             .printed
@@ -244,22 +254,51 @@ impl Check {
             let own = self.constants(&key("design"), &m.design, info)?;
             let design = self.merged(&shared, own, k)?;
             let printed = self.printed(k, &m.printed, info, control_loop)?;
+            let own_susceptance =
+                self.own_susceptance(&key("own_susceptance"), m.own_susceptance, method, control_loop)?;
             machines.push(Machine {
                 name: m.name.clone(),
                 table1,
                 bounds,
                 design,
                 printed,
+                own_susceptance,
             });
         }
         Ok(DesignFile {
             source: self.file.clone(),
             title: raw.title,
             control_loop,
+            method,
             omega0,
             machines,
             printed_mu_times_2pi,
         })
+    }
+
+    /// `own_susceptance`: required of every machine of a practical excitation design (the
+    /// adapter cancels its own-speed term with it), refused elsewhere, where nothing would
+    /// read it.
+    fn own_susceptance(
+        &self,
+        key: &str,
+        value: Option<f64>,
+        method: DesignMethod,
+        control_loop: ControlLoop,
+    ) -> Result<Option<f64>, DesignFileError> {
+        let needed = method == DesignMethod::Practical && control_loop == ControlLoop::Excitation;
+        match (value, needed) {
+            (Some(v), true) => Ok(Some(self.range(key, v, true, "finite")?)),
+            (None, true) => Err(self.invalid(
+                key,
+                "missing: a practical excitation design cancels each machine's own-speed term with its B_ii (pgdsl design --network --method practical writes it)",
+            )),
+            (Some(_), false) => Err(self.invalid(
+                key,
+                "only a practical excitation design (method = \"practical\", control_loop = \"excitation\") cancels the own-speed term; this file would never read it",
+            )),
+            (None, false) => Ok(None),
+        }
     }
 
     /// The machine's Table-1 row against the plant's physical ranges: the checks a case

@@ -7,6 +7,7 @@
 //!
 //! ```toml
 //! control_loop = "excitation"        # or "steam_valve"
+//! method = "paper"                   # optional: or "practical" (docs/theory.md §7)
 //! omega0 = 314.159                   # ω0 (rad/s)
 //! title = "…"                        # optional
 //!
@@ -26,6 +27,8 @@
 //! h = 4.0                            # any Table 1 column: x_d, x_d_prime, x_t, x_ad, t_d0,
 //! d = 5.0                            # h, d, t_m, t_e, r, k_m, k_e, k_c; the loop reads
 //! t_d0 = 6.9                         # the ones it needs
+//! own_susceptance = -31.2            # method = "practical", excitation: B_ii of the design
+//!                                    # topology, whose own-speed term the adapter cancels
 //! [machines.bounds]                  # the loop's bound coefficients, entry j for subsystem j
 //! gamma1 = [0.7817, 0.7817]          # excitation (93): γ_i1j; steam valve (101): g_sin = g_ij
 //! gamma2 = [1.4, 1.4]                #                  γ_i2j
@@ -125,6 +128,30 @@ pub struct Machine {
     /// The shared design constants with this machine's overrides.
     pub design: Design,
     pub printed: PrintedMachine,
+    /// The practical method's `B_ii` of the design topology (p.u.): the law's adapter cancels
+    /// the own-speed term `−E'_q² B_ii ω` with it (`docs/theory.md` §7). Excitation loop only.
+    pub own_susceptance: Option<f64>,
+}
+
+/// How a design file's laws were made, and so how they act (`method = …`, default `paper`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DesignMethod {
+    /// The paper's: the transform (62) alone.
+    #[default]
+    Paper,
+    /// The practical method (`docs/theory.md` §7): constants chosen per machine and, in the
+    /// excitation loop, the own-speed term cancelled with each machine's `own_susceptance`.
+    Practical,
+}
+
+impl DesignMethod {
+    pub fn name(self) -> &'static str {
+        match self {
+            DesignMethod::Paper => "paper",
+            DesignMethod::Practical => "practical",
+        }
+    }
 }
 
 /// A validated design file.
@@ -133,6 +160,7 @@ pub struct DesignFile {
     pub source: PathBuf,
     pub title: Option<String>,
     pub control_loop: ControlLoop,
+    pub method: DesignMethod,
     pub omega0: f64,
     pub machines: Vec<Machine>,
     /// μ·2π as eq. (60) prints it.

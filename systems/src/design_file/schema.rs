@@ -10,6 +10,7 @@ use super::*;
 pub(super) struct RawFile {
     pub(super) title: Option<String>,
     pub(super) control_loop: String,
+    pub(super) method: Option<String>,
     pub(super) omega0: f64,
     #[serde(default)]
     pub(super) design: RawDesign,
@@ -53,6 +54,7 @@ pub(super) struct RawMachine {
     pub(super) k_m: Option<f64>,
     pub(super) k_e: Option<f64>,
     pub(super) k_c: Option<f64>,
+    pub(super) own_susceptance: Option<f64>,
     #[serde(default)]
     pub(super) bounds: BTreeMap<String, Vec<f64>>,
     #[serde(default)]

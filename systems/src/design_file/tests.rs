@@ -351,3 +351,62 @@ fn written_files_parse_back_equal() {
         assert_eq!(back, file, "{text}");
     }
 }
+
+/// `method` and `own_susceptance`: a practical excitation design needs each machine's `B_ii`,
+/// every other file refuses it (nothing would read it), an unknown method is named, and the
+/// writer gives the file back.
+#[test]
+fn the_practical_method_needs_every_machines_own_susceptance_and_nothing_else_takes_one() {
+    let practical = |text: &str| DesignFile::parse(text, PAPER_EXCITATION.path);
+    let base = PAPER_EXCITATION.text.replacen(
+        "\ncontrol_loop = \"excitation\"",
+        "\ncontrol_loop = \"excitation\"\nmethod = \"practical\"",
+        1,
+    );
+    let missing = message(&practical(&base).unwrap_err());
+    assert!(
+        missing.contains("machines[0].own_susceptance") && missing.contains("missing"),
+        "{missing}"
+    );
+    let both = base
+        .replacen(
+            "\nname = \"gen1\"",
+            "\nname = \"gen1\"\nown_susceptance = -2.5",
+            1,
+        )
+        .replacen(
+            "\nname = \"gen2\"",
+            "\nname = \"gen2\"\nown_susceptance = -3.0",
+            1,
+        );
+    let file = practical(&both).unwrap();
+    assert_eq!(file.method, DesignMethod::Practical);
+    let own: Vec<Option<f64>> = file.machines.iter().map(|m| m.own_susceptance).collect();
+    assert_eq!(own, [Some(-2.5), Some(-3.0)]);
+    assert_eq!(
+        DesignFile::parse(&file.to_toml(&[]), PAPER_EXCITATION.path).unwrap(),
+        file
+    );
+    let nan = message(&practical(&both.replacen("-2.5", "nan", 1)).unwrap_err());
+    assert!(nan.contains("machines[0].own_susceptance"), "{nan}");
+    let paper = message(&edited("name = \"gen1\"", "name = \"gen1\"\nown_susceptance = -2.5").unwrap_err());
+    assert!(paper.contains("would never read it"), "{paper}");
+    let unknown = message(
+        &edited(
+            "control_loop = \"excitation\"",
+            "control_loop = \"excitation\"\nmethod = \"fast\"",
+        )
+        .unwrap_err(),
+    );
+    assert!(unknown.contains("unknown method `fast`"), "{unknown}");
+    // The steam-valve loop has no own-speed term: a practical valve design takes none.
+    let valve = PAPER_STEAM_VALVE.text.replacen(
+        "\ncontrol_loop = \"steam_valve\"",
+        "\ncontrol_loop = \"steam_valve\"\nmethod = \"practical\"",
+        1,
+    );
+    assert_eq!(
+        DesignFile::parse(&valve, PAPER_STEAM_VALVE.path).unwrap().method,
+        DesignMethod::Practical
+    );
+}

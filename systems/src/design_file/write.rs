@@ -22,6 +22,9 @@ impl DesignFile {
             let _ = writeln!(s, "title = {}", quoted(title));
         }
         let _ = writeln!(s, "control_loop = {}", quoted(loop_name(self.control_loop)));
+        if self.method != DesignMethod::Paper {
+            let _ = writeln!(s, "method = {}", quoted(self.method.name()));
+        }
         let _ = writeln!(s, "omega0 = {:?}", self.omega0);
         if let Some(mu) = self.printed_mu_times_2pi {
             let _ = writeln!(s, "\n[printed]\nmu_times_2pi = {mu:?}");
@@ -37,6 +40,9 @@ impl DesignFile {
                 if let Some(v) = value {
                     let _ = writeln!(s, "{column} = {v:?}");
                 }
+            }
+            if let Some(b) = m.own_susceptance {
+                let _ = writeln!(s, "own_susceptance = {b:?}");
             }
             if !m.bounds.is_empty() {
                 s.push_str("[machines.bounds]\n");

@@ -53,15 +53,20 @@ pub enum Topologies {
     Intact,
     /// The intact network and every single circuit out of service (N−1).
     LineOutages,
+    /// N−1 without the outages that island part of the network (a step-up transformer, a
+    /// radial line): the post-fault networks a screening studies. An outage that cuts a
+    /// machine off changes its `Y_ii` by all of it, so no cancellation could cover it.
+    ConnectedLineOutages,
     /// N−1 and a bolted three-phase fault at every bus with every circuit in service: the
     /// fault-on networks of a screening study.
     LineOutagesAndBusFaults,
 }
 
 impl Topologies {
-    pub const ALL: [Topologies; 3] = [
+    pub const ALL: [Topologies; 4] = [
         Topologies::Intact,
         Topologies::LineOutages,
+        Topologies::ConnectedLineOutages,
         Topologies::LineOutagesAndBusFaults,
     ];
 
@@ -69,6 +74,7 @@ impl Topologies {
         match self {
             Topologies::Intact => "intact",
             Topologies::LineOutages => "n-1",
+            Topologies::ConnectedLineOutages => "n-1-connected",
             Topologies::LineOutagesAndBusFaults => "n-1+faults",
         }
     }
@@ -98,10 +104,24 @@ pub enum Exchange {
     Stated { p_max: Vec<f64>, q_max: Vec<f64> },
 }
 
+/// What becomes of the own-speed term `−E'_qi² B_ii ω_i` that (17) leaves in γ_i.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OwnSpeed {
+    /// The paper's: it stays in γ_i and `Q_ii ≥ E'_qi,max² |Y_ii|` bounds it.
+    #[default]
+    Bounded,
+    /// The practical method's: the adapter cancels it with the intact network's `B_ii`, and
+    /// `Q_ii = E'_qi,max² max_topologies |Y_ii − Y_ii,intact|` bounds what is left.
+    Cancelled,
+}
+
 /// Everything the bounds (18)–(25) assume, printed with every design made from them.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BoundAssumptions {
     pub exchange: Exchange,
+    /// The own-speed term: bounded (the paper) or cancelled (computed exchange only).
+    pub own_speed: OwnSpeed,
     /// (19): the field voltage rises at most to `field_ceiling × E_q` (the paper: 5).
     pub field_ceiling: f64,
     /// (19): `|T'd0|min = (1 − t_d0_uncertainty) T'd0` (the paper's constants: 0.1).
@@ -119,6 +139,7 @@ impl Default for BoundAssumptions {
             },
             field_ceiling: 5.0,
             t_d0_uncertainty: 0.1,
+            own_speed: OwnSpeed::Bounded,
         }
     }
 }
@@ -145,6 +166,10 @@ pub enum BoundError {
         e_q0: f64,
         e_q_max: f64,
     },
+    #[error(
+        "the own-speed term can only be cancelled with the network's B_ii (computed exchange bounds), not with stated |P_e|max, |Q_e|max"
+    )]
+    CancelledStated,
     #[error("the intact network cannot be reduced onto the machines: {0}")]
     Intact(NetworkError),
     #[error("subsystem {subsystem}: plant machine #{machine} does not exist (the plant has {machines})")]
@@ -163,6 +188,13 @@ pub struct Coupling {
     pub machines: Vec<usize>,
     /// `max_topologies |Y_red,ij|` between subsystems i and j (the diagonal: `|Y_ii|`).
     pub y_max: DMatrix<f64>,
+    /// `B_ii` of the intact network: the design topology's driving-point susceptance, whose
+    /// own-speed term the practical method cancels.
+    pub b_own: Vec<f64>,
+    /// `max_topologies |Y_ii − Y_ii,intact|`: what is left of the own-speed term once it is
+    /// cancelled with the intact `B_ii` (with the conductance's change, so that a lossy
+    /// network is covered too).
+    pub own_change_max: Vec<f64>,
     /// Topologies reduced.
     pub topologies: usize,
     /// Topologies that could not be reduced (an island without a source), described.
@@ -187,8 +219,20 @@ impl Coupling {
         let network = plant.network();
         let mut cases: Vec<(String, Topology, Vec<Fault>)> =
             vec![("intact".into(), Topology::intact(), vec![])];
+        let mut islanding = Vec::new();
         if topologies != Topologies::Intact {
             for (k, line) in network.lines().iter().enumerate() {
+                if topologies == Topologies::ConnectedLineOutages
+                    && let Some(cut) =
+                        crate::analysis::screen::islanding(network, plant.machines(), LineId(k))
+                {
+                    islanding.push(format!(
+                        "line {} out: islands bus(es) {}",
+                        line.name,
+                        cut.cut_off.join(", ")
+                    ));
+                    continue;
+                }
                 let mut t = Topology::intact();
                 t.open(LineId(k));
                 cases.push((format!("line {} out", line.name), t, vec![]));
@@ -206,7 +250,9 @@ impl Coupling {
         }
         let m = machines.len();
         let mut y_max = DMatrix::zeros(m, m);
-        let mut skipped = Vec::new();
+        let mut own_intact = vec![(0.0, 0.0); m];
+        let mut own_change_max = vec![0.0f64; m];
+        let mut skipped = islanding;
         let mut reduced = 0;
         for (k, (what, topology, faults)) in cases.iter().enumerate() {
             let net = match plant.reduce(topology, faults) {
@@ -219,6 +265,12 @@ impl Coupling {
             };
             reduced += 1;
             for (a, &i) in machines.iter().enumerate() {
+                let own = (net.g[(i, i)], net.b[(i, i)]);
+                if k == 0 {
+                    own_intact[a] = own;
+                }
+                let change = (own.0 - own_intact[a].0).hypot(own.1 - own_intact[a].1);
+                own_change_max[a] = own_change_max[a].max(change);
                 for (b, &j) in machines.iter().enumerate() {
                     let y = net.g[(i, j)].hypot(net.b[(i, j)]);
                     if y > y_max[(a, b)] {
@@ -230,6 +282,8 @@ impl Coupling {
         Ok(Coupling {
             machines: machines.to_vec(),
             y_max,
+            b_own: own_intact.iter().map(|o| o.1).collect(),
+            own_change_max,
             topologies: reduced,
             skipped,
         })
@@ -261,12 +315,16 @@ pub struct SubsystemBounds {
 /// `coupling` with `E'_q` at its maximum (`e_q0[i]`: subsystem i's operating-point `E'_q0`).
 pub fn exchange_bounds(
     exchange: &Exchange,
+    own_speed: OwnSpeed,
     coupling: Option<&Coupling>,
     e_q0: &[f64],
 ) -> Result<PairBounds, BoundError> {
     let n = e_q0.len();
     match exchange {
         Exchange::Stated { p_max, q_max } => {
+            if own_speed == OwnSpeed::Cancelled {
+                return Err(BoundError::CancelledStated);
+            }
             if p_max.len() != n || q_max.len() != n {
                 return Err(BoundError::StatedCount {
                     p: p_max.len(),
@@ -304,8 +362,14 @@ pub fn exchange_bounds(
                 });
             }
             let pair = |i: usize, j: usize| coupling.map_or(0.0, |c| e_max[i] * e_max[j] * c.y_max[(i, j)]);
-            let q = DMatrix::from_fn(n, n, pair);
-            Ok(PairBounds { p: q.clone(), q })
+            let p = DMatrix::from_fn(n, n, pair);
+            let mut q = p.clone();
+            if own_speed == OwnSpeed::Cancelled {
+                for i in 0..n {
+                    q[(i, i)] = coupling.map_or(0.0, |c| e_max[i] * e_max[i] * c.own_change_max[i]);
+                }
+            }
+            Ok(PairBounds { p, q })
         }
     }
 }
@@ -407,8 +471,9 @@ mod tests {
             },
             field_ceiling: 5.0,
             t_d0_uncertainty: 0.1,
+            own_speed: OwnSpeed::Bounded,
         };
-        let pq = exchange_bounds(&a.exchange, None, &[1.0, 1.0]).unwrap();
+        let pq = exchange_bounds(&a.exchange, OwnSpeed::Bounded, None, &[1.0, 1.0]).unwrap();
         let b = bound_constants(&a, &pq, &[6.9, 7.96], |_, _| true).unwrap();
         assert_eq!((b[0].p_max, b[1].q_max), (1.4, 1.5));
         let round = |v: f64, d: i32| (v * 10f64.powi(d)).round() / 10f64.powi(d);
@@ -437,8 +502,9 @@ mod tests {
             },
             field_ceiling: 3.0,
             t_d0_uncertainty: 0.0,
+            own_speed: OwnSpeed::Bounded,
         };
-        let pq = exchange_bounds(&a.exchange, None, &[1.0; 3]).unwrap();
+        let pq = exchange_bounds(&a.exchange, OwnSpeed::Bounded, None, &[1.0; 3]).unwrap();
         let coupled = |i: usize, j: usize| !matches!((i, j), (0, 2) | (2, 0));
         // Stated: every pair of row i has the row's bounds.
         let b = bound_constants(&a, &pq, &[1.0, 2.0, 4.0], coupled).unwrap();
@@ -454,6 +520,8 @@ mod tests {
         let coupling = Coupling {
             machines: vec![0, 1],
             y_max: DMatrix::from_row_slice(2, 2, &[10.0, 2.0, 2.0, 8.0]),
+            b_own: vec![-10.0, -8.0],
+            own_change_max: vec![0.5, 0.25],
             topologies: 1,
             skipped: vec![],
         };
@@ -461,19 +529,34 @@ mod tests {
             e_q_max: EqMax::OperatingPointTimes(2.0),
             topologies: Topologies::Intact,
         };
-        let pairs = exchange_bounds(&exchange, Some(&coupling), &[0.5, 1.0]).unwrap();
+        let pairs = exchange_bounds(&exchange, OwnSpeed::Bounded, Some(&coupling), &[0.5, 1.0]).unwrap();
         assert_eq!(pairs.q, DMatrix::from_row_slice(2, 2, &[10.0, 4.0, 4.0, 32.0]));
         assert_eq!(pairs.row_max(0), (4.0, 10.0));
         let a = BoundAssumptions {
             exchange,
             field_ceiling: 5.0,
             t_d0_uncertainty: 0.0,
+            own_speed: OwnSpeed::Bounded,
         };
         let b = bound_constants(&a, &pairs, &[2.0, 4.0], |_, _| true).unwrap();
         assert_eq!(b[0].gamma1, [4.0 * 4.0 / 4.0, 4.0 * 4.0 / 4.0]);
         assert_eq!(b[1].gamma1, [4.0 * 4.0 / 2.0, 4.0 * 4.0 / 2.0]);
         assert_eq!(b[1].gamma2, [4.0, 32.0]);
         assert_eq!(b[0].g_sin, [4.0, 4.0]);
+        // Cancelled: the own-speed bound is E'_qi,max² times the change of Y_ii alone; the
+        // couplings stay.
+        let cancelled =
+            exchange_bounds(&a.exchange, OwnSpeed::Cancelled, Some(&coupling), &[0.5, 1.0]).unwrap();
+        assert_eq!(cancelled.q, DMatrix::from_row_slice(2, 2, &[0.5, 4.0, 4.0, 1.0]));
+        assert_eq!(cancelled.p, pairs.p);
+        let stated = Exchange::Stated {
+            p_max: vec![1.0; 2],
+            q_max: vec![1.0; 2],
+        };
+        assert_eq!(
+            exchange_bounds(&stated, OwnSpeed::Cancelled, None, &[1.0; 2]),
+            Err(BoundError::CancelledStated)
+        );
     }
 
     #[test]
@@ -493,13 +576,13 @@ mod tests {
             q_max: vec![1.0, 2.0],
         };
         assert!(matches!(
-            exchange_bounds(&stated, None, &[1.0]),
+            exchange_bounds(&stated, OwnSpeed::Bounded, None, &[1.0]),
             Err(BoundError::StatedCount { .. })
         ));
         let nan = Exchange::Network {
             e_q_max: EqMax::Absolute(f64::NAN),
             topologies: Topologies::Intact,
         };
-        assert!(exchange_bounds(&nan, None, &[1.0]).is_err());
+        assert!(exchange_bounds(&nan, OwnSpeed::Bounded, None, &[1.0]).is_err());
     }
 }

@@ -22,7 +22,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::design_file::{
-    ControlLoop, DesignFile, DesignFileError, DesignedLoop, Machine, Table1, loop_name,
+    ControlLoop, DesignFile, DesignFileError, DesignMethod, DesignedLoop, Machine, Table1, loop_name,
 };
 use crate::imported::{ImportError, Imported};
 use bounds::{BoundAssumptions, BoundError, Coupling, Exchange, SubsystemBounds};
@@ -58,13 +58,22 @@ impl Method {
         }
     }
 
+    /// What the design does with the own-speed term: the practical method cancels it in the
+    /// excitation loop (the steam-valve loop has none).
+    pub fn own_speed(self, control_loop: ControlLoop) -> bounds::OwnSpeed {
+        match (self, control_loop) {
+            (Method::Practical { .. }, ControlLoop::Excitation) => bounds::OwnSpeed::Cancelled,
+            _ => bounds::OwnSpeed::Bounded,
+        }
+    }
+
     /// The topologies the bounds cover unless told otherwise: the paper's method every
     /// network a screening passes through (fault-on ones included), the practical method
     /// the post-fault ones (`docs/theory.md` §7).
     pub fn default_topologies(self) -> bounds::Topologies {
         match self {
             Method::Paper => bounds::Topologies::LineOutagesAndBusFaults,
-            Method::Practical { .. } => bounds::Topologies::LineOutages,
+            Method::Practical { .. } => bounds::Topologies::ConnectedLineOutages,
         }
     }
 }
@@ -262,19 +271,20 @@ pub fn design_network(
         Exchange::Stated { .. } => None,
     };
     let e_q0: Vec<f64> = chosen.iter().map(|&k| op.machines[k].e_q_prime0).collect();
-    let pq = bounds::exchange_bounds(&a.exchange, coupling.as_ref(), &e_q0).map_err(|e| match e {
-        BoundError::BelowOperatingPoint {
-            subsystem,
-            e_q0,
-            e_q_max,
-        } => NetworkDesignError::BelowOperatingPoint {
-            network: network.clone(),
-            name: plant.machines()[chosen[subsystem]].name.clone(),
-            e_q0,
-            e_q_max,
-        },
-        other => bound_error(other),
-    })?;
+    let pq =
+        bounds::exchange_bounds(&a.exchange, a.own_speed, coupling.as_ref(), &e_q0).map_err(|e| match e {
+            BoundError::BelowOperatingPoint {
+                subsystem,
+                e_q0,
+                e_q_max,
+            } => NetworkDesignError::BelowOperatingPoint {
+                network: network.clone(),
+                name: plant.machines()[chosen[subsystem]].name.clone(),
+                e_q0,
+                e_q_max,
+            },
+            other => bound_error(other),
+        })?;
     let t_d0: Vec<f64> = chosen.iter().map(|&k| plant.machines()[k].t_d0).collect();
     let coupled = |i: usize, j: usize| coupling.as_ref().is_none_or(|c| c.coupled(i, j));
     let constants = bounds::bound_constants(a, &pq, &t_d0, coupled).map_err(bound_error)?;
@@ -282,10 +292,17 @@ pub fn design_network(
         Some(d) => d.clone(),
         None => paper_constants(control_loop)?,
     };
+    // The practical excitation design cancels each machine's own-speed term with the intact
+    // network's B_ii (the adapter reads it from the file).
+    let own_susceptance = |subsystem: usize| match a.own_speed {
+        bounds::OwnSpeed::Cancelled => coupling.as_ref().map(|c| c.b_own[subsystem]),
+        bounds::OwnSpeed::Bounded => None,
+    };
     let rows = chosen
         .iter()
         .zip(&constants)
-        .map(|(&k, b)| {
+        .enumerate()
+        .map(|(subsystem, (&k, b))| {
             let data = &plant.machines()[k];
             let named: Vec<(&str, &Vec<f64>)> = match control_loop {
                 ControlLoop::Excitation => vec![("gamma1", &b.gamma1), ("gamma2", &b.gamma2)],
@@ -301,6 +318,7 @@ pub fn design_network(
                 bounds,
                 design: design.clone(),
                 printed: Default::default(),
+                own_susceptance: own_susceptance(subsystem),
             }
         })
         .collect();
@@ -317,6 +335,10 @@ pub fn design_network(
         source: network.clone(),
         title: Some(title),
         control_loop,
+        method: match options.method {
+            Method::Paper => DesignMethod::Paper,
+            Method::Practical { .. } => DesignMethod::Practical,
+        },
         omega0: plant.omega0(),
         machines: rows,
         printed_mu_times_2pi: None,
@@ -391,12 +413,15 @@ impl NetworkDesign {
                 ));
                 if let Some(c) = c.filter(|c| !c.skipped.is_empty()) {
                     lines.push(format!(
-                        "  {} topologies could not be reduced and are left out (islands)",
+                        "  {} topologies left out (islands: an outage that cuts part of the network off, or a network that cannot be reduced)",
                         c.skipped.len()
                     ));
                 }
             }
             Exchange::Stated { .. } => lines.push("  (18) |P_e|max, |Q_e|max stated per machine".into()),
+        }
+        if a.own_speed == bounds::OwnSpeed::Cancelled {
+            lines.push("  own-speed term -E'_qi^2 B_ii w_i: cancelled by the adapter with the intact network's B_ii (own_susceptance); Q_ii = E'_qi,max^2 max |Y_ii - Y_ii,intact| bounds what is left".into());
         }
         lines.push(format!(
             "  (19) field ceiling {} x E_q, |T'd0|min = (1 - {}) T'd0",
