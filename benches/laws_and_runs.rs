@@ -13,7 +13,9 @@
 //!   NPCC (48 machines: GENROU/GENCLS, IEEEX1, TGOV1; `data/scenarios/npcc.toml`) and IEEE 39
 //!   (GENROU, IEEEX1, IEEEST, TGOV1; `data/scenarios/ieee39_full.toml` cut to 10 s), trace
 //!   recorded; and ACTIVSg2000 with typical GENROU + SEXS data (432 machines,
-//!   `data/scenarios/large/activsg2000_sexs.toml`).
+//!   `data/scenarios/large/activsg2000_sexs.toml`);
+//! - one 10 s fault run of the practical designs (`data/scenarios/ieee39_practical.toml`,
+//!   `npcc_practical.toml`), the laws evaluated continuously, trace recorded.
 //!
 //! Timings against a peer, side by side in one run: `cargo run --release --example
 //! bench_peers -- DIR` (docs/performance.md).
@@ -259,6 +261,20 @@ fn standard_controls_10s(bencher: Bencher, scenario: &str) {
     bencher.bench_local(|| {
         black_box(
             simulate_case(&case, &prepared, ControllerKind::Standard, None, true).expect("the run completes"),
+        )
+    });
+}
+
+/// One 10 s fault run of a practical design (`docs/theory.md` §7): the derived laws
+/// evaluated continuously on the one-axis machines, the other machines' own controls running.
+#[divan::bench(args = ["ieee39_practical.toml", "npcc_practical.toml"], sample_count = 10)]
+fn practical_closed_loop_10s(bencher: Bencher, scenario: &str) {
+    let (case, prepared) = standard_scenario(scenario);
+    let designed = design(&case, &case.controller.run).expect("the design loads");
+    bencher.bench_local(|| {
+        black_box(
+            simulate_case(&case, &prepared, ControllerKind::Derived, designed.as_ref(), true)
+                .expect("the run completes"),
         )
     });
 }

@@ -127,8 +127,8 @@ pub use measurement::LocalMeasurement;
 pub use metrics::{MachineMetrics, MetricsOptions, RunMetrics, run_metrics};
 pub use model::{Plant, StateSpan};
 pub use network::{
-    BusId, BusKind, Fault, FaultId, FaultLocation, LineData, LineId, MAX_LINE_CHARGING_PU, Network,
-    NetworkBuilder, ReducedNetwork, Topology, Transformer,
+    BusId, BusKind, Fault, FaultId, FaultLocation, Islanding, LineData, LineId, MAX_LINE_CHARGING_PU,
+    Network, NetworkBuilder, ReducedNetwork, Topology, Transformer, islanding,
 };
 pub use saturation::Saturation;
 pub use scenario::{Disturbance, EventAction, Scenario, TimedEvent};

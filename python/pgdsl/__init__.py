@@ -216,13 +216,19 @@ def design(
     machines: Optional[Sequence[str]] = None,
     frequency: float = 60.0,
     islands: str = "refuse",
-    topologies: str = "n-1+faults",
+    topologies: Optional[str] = None,
     e_q_max_factor: float = 1.2,
     field_ceiling: float = 5.0,
     t_d0_uncertainty: float = 0.1,
+    method: str = "paper",
+    mu: Optional[float] = None,
 ) -> Design:
     """Designs the ``loop`` ("excitation" or "steam_valve") of every machine of a network (or
-    of ``machines``, named ``BUS_ID``), as ``pgdsl design --network NETWORK --dynamics DYR``."""
+    of ``machines``, named ``BUS_ID``), as ``pgdsl design --network NETWORK --dynamics DYR``.
+
+    ``method="practical"`` is ``--method practical`` (own-speed term cancelled, constants
+    chosen per machine at the L2 level ``mu``, default the paper's); ``topologies`` defaults
+    to the method's ("n-1+faults" for the paper's, "n-1-connected" for the practical one)."""
     report, text = _pgdsl.design_network_json(
         os.fspath(network),
         os.fspath(dynamics),
@@ -235,6 +241,8 @@ def design(
         e_q_max_factor,
         field_ceiling,
         t_d0_uncertainty,
+        method,
+        mu,
     )
     return Design(json.loads(report), text)
 

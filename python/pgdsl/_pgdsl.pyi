@@ -37,10 +37,12 @@ def design_network_json(
     machines: Optional[List[str]] = None,
     frequency: float = 60.0,
     islands: str = "refuse",
-    topologies: str = "n-1+faults",
+    topologies: Optional[str] = None,
     e_q_max_factor: float = 1.2,
     field_ceiling: float = 5.0,
     t_d0_uncertainty: float = 0.1,
+    method: str = "paper",
+    mu: Optional[float] = None,
 ) -> Tuple[str, str]:
     """(JSON report, design file TOML text)."""
 

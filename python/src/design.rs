@@ -32,8 +32,8 @@ struct Report<'a> {
 #[pyfunction]
 #[pyo3(signature = (
     network, dynamics, infinite=vec![], control_loop="excitation", machines=None,
-    frequency=60.0, islands="refuse", topologies="n-1+faults", e_q_max_factor=1.2,
-    field_ceiling=5.0, t_d0_uncertainty=0.1,
+    frequency=60.0, islands="refuse", topologies=None, e_q_max_factor=1.2,
+    field_ceiling=5.0, t_d0_uncertainty=0.1, method="paper", mu=None,
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn design_network_json(
@@ -45,11 +45,28 @@ pub fn design_network_json(
     machines: Option<Vec<String>>,
     frequency: f64,
     islands: &str,
-    topologies: &str,
+    topologies: Option<&str>,
     e_q_max_factor: f64,
     field_ceiling: f64,
     t_d0_uncertainty: f64,
+    method: &str,
+    mu: Option<f64>,
 ) -> PyResult<(String, String)> {
+    let method_parsed = match (method, mu) {
+        ("paper", None) => Method::Paper,
+        ("practical", mu_l2) => Method::Practical { mu_l2 },
+        ("paper", Some(_)) => {
+            return Err(errors::usage(
+                "mu sets the L2 level of method=\"practical\"; the paper's method takes its constants as given",
+            ));
+        }
+        (other, _) => {
+            return Err(errors::usage(format!(
+                "method={other:?}: expected \"paper\" or \"practical\""
+            )));
+        }
+    };
+    let topologies = topologies.unwrap_or(method_parsed.default_topologies().name());
     let loop_name = control_loop;
     let control_loop = match control_loop {
         "excitation" => ControlLoop::Excitation,
@@ -74,13 +91,14 @@ pub fn design_network_json(
         .map(|g| generator(g))
         .collect::<PyResult<Vec<_>>>()?;
     let command = format!(
-        "pgdsl.design({:?}, {:?}, infinite={infinite:?}, loop={:?}{}, topologies={topologies:?}, e_q_max_factor={e_q_max_factor}, field_ceiling={field_ceiling}, t_d0_uncertainty={t_d0_uncertainty})",
+        "pgdsl.design({:?}, {:?}, infinite={infinite:?}, loop={:?}{}, topologies={topologies:?}, e_q_max_factor={e_q_max_factor}, field_ceiling={field_ceiling}, t_d0_uncertainty={t_d0_uncertainty}, method={method:?}{})",
         network.display().to_string(),
         dynamics.display().to_string(),
         loop_name,
         machines
             .as_ref()
             .map_or_else(String::new, |m| format!(", machines={m:?}")),
+        mu.map_or_else(String::new, |m| format!(", mu={m}")),
     );
     py.detach(|| {
         let import = ImportOptions {
@@ -101,11 +119,11 @@ pub fn design_network_json(
                 },
                 field_ceiling,
                 t_d0_uncertainty,
-                own_speed: Default::default(),
+                own_speed: method_parsed.own_speed(control_loop),
             },
             constants: None,
             machines,
-            method: Method::Paper,
+            method: method_parsed,
         };
         let design = design_network(&imported, &options).map_err(errors::network_design)?;
         let report = DesignReport::new(&design.file).map_err(errors::design_file)?;

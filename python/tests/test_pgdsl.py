@@ -70,6 +70,19 @@ def test_a_design_s_bounds_gains_and_mu(tmp_path, cli):
     assert d.to_toml() == written.read_text()
 
 
+def test_the_practical_method_is_the_cli_s(tmp_path, cli):
+    d = pgdsl.design(CASE39, IEEE39_DYR, infinite=["39:1"], method="practical")
+    cli("design", "--network", CASE39, "--dynamics", IEEE39_DYR, "--infinite", "39:1", "--method", "practical",
+        "--write", str(tmp_path / "cli.toml"))
+    body = lambda text: [l for l in text.splitlines() if not l.startswith("# Written by")]
+    assert body(d.to_toml()) == body((tmp_path / "cli.toml").read_text())
+    assert 'method = "practical"' in d.to_toml()
+    gains = d.gains[["gain_delta", "gain_omega", "gain_p_e"]].abs().to_numpy().max()
+    assert gains < 1e3
+    with pytest.raises(pgdsl.InputError, match="mu sets the L2 level"):
+        pgdsl.design(CASE39, IEEE39_DYR, infinite=["39:1"], mu=0.1)
+
+
 # --------------------------------------------------------------------------- scenarios
 
 

@@ -88,5 +88,6 @@ pub fn measurement(t: f64, s: &MachineSample) -> LocalMeasurement {
         p_m: s.p_m,
         x_e: s.x_e,
         v_t: s.v_t,
+        e_q_prime: s.e_q_prime,
     }
 }

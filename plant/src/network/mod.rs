@@ -17,11 +17,13 @@
 
 mod admittance;
 mod fault;
+mod islands;
 mod kron;
 mod topology;
 
 pub use admittance::{AdmittanceMatrix, MachineAttachment, NodeLabel, admittance_matrix};
 pub use fault::{Fault, FaultLocation};
+pub use islands::{Islanding, islanding};
 pub use kron::{ReducedNetwork, kron_reduce, reduce};
 pub use topology::{FaultId, Topology};
 

@@ -223,8 +223,7 @@ impl Coupling {
         if topologies != Topologies::Intact {
             for (k, line) in network.lines().iter().enumerate() {
                 if topologies == Topologies::ConnectedLineOutages
-                    && let Some(cut) =
-                        crate::analysis::screen::islanding(network, plant.machines(), LineId(k))
+                    && let Some(cut) = crate::plant::islanding(network, plant.machines(), LineId(k))
                 {
                     islanding.push(format!(
                         "line {} out: islands bus(es) {}",

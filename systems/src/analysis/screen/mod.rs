@@ -27,9 +27,8 @@ mod contingency;
 mod report;
 mod shard;
 
-pub use contingency::{
-    Contingency, End, Islanding, UnmatchedPattern, at_infinite_bus, contingencies, islanding, select_lines,
-};
+pub use crate::plant::{Islanding, islanding};
+pub use contingency::{Contingency, End, UnmatchedPattern, at_infinite_bus, contingencies, select_lines};
 pub use shard::{
     MergeError, SHARD_FORMAT, Shard, ShardSpec, ShardSpecError, check_contingencies, merge, recheck,
     row_problem, rows_digest,
