@@ -338,3 +338,35 @@ fn the_practical_method_options_are_checked_and_the_trade_off_is_printed() {
     assert!(gains.windows(2).all(|w| w[1] <= w[0]), "{gains:?}");
     assert!(gains[2] < 1e3, "at the paper's level: {gains:?}");
 }
+
+/// The practical design on its design model (the paper's machines): the dissipation inequality
+/// holds wherever its assumptions hold, the bound is exceeded only at the fault's onset, and
+/// after the clearing the assumptions hold at least 90 % of the time on every machine (the
+/// rest is the field on its limit, never after 1.2 s; measured: last at 1.11 s on 35_1).
+#[test]
+fn the_practical_certificate_holds_and_says_how_much_of_the_post_fault_time_it_covers() {
+    let (case, prepared, design, closed, _) =
+        closed_and_open("data/scenarios/ieee39_practical_certified.toml", true);
+    assert!(closed.metrics.settled, "{}", closed.metrics.verdict());
+    let cert = systems::analysis::certify(&case, &prepared, design.as_ref(), &closed)
+        .unwrap()
+        .unwrap();
+    assert!(cert.holds_where_assumed);
+    for m in &cert.machines {
+        let a = &m.after_clearing;
+        assert_eq!(a.from_s, 0.15, "{}", m.name);
+        assert!(a.assumed_fraction >= 0.9, "{}: {a:?}", m.name);
+        assert!(
+            m.bound_exceeded.iter().all(|i| i.end < 0.15),
+            "{}: {:?}",
+            m.name,
+            m.bound_exceeded
+        );
+        assert!(
+            m.limits_binding.iter().all(|i| i.end < 1.2),
+            "{}: {:?}",
+            m.name,
+            m.limits_binding
+        );
+    }
+}

@@ -279,6 +279,15 @@ fn certificate_table(out: &mut impl Write, done: &[RunOutput]) -> Result<(), Cli
                 "         input ≠ law:    {}",
                 intervals(m.input_deviates_s, &m.input_deviates)
             )?;
+            let a = &m.after_clearing;
+            writeln!(
+                out,
+                "         after {:.3} s (the last switching): assumptions hold {:.1} % of the time; bound exceeded {:.3} s, input ≠ law {:.3} s",
+                a.from_s,
+                100.0 * a.assumed_fraction,
+                a.bound_exceeded_s,
+                a.input_deviates_s
+            )?;
         }
         let l2 = &c.l2;
         writeln!(

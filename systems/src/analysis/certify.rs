@@ -42,6 +42,60 @@ pub struct MachineCertificateSummary {
     /// hold of a sampled controller).
     pub input_deviates: Vec<Interval>,
     pub input_deviates_s: f64,
+    /// After the last switching event (the fault's clearing): how much of the time the
+    /// design's assumptions hold, and what fails in the rest.
+    pub after_clearing: AfterClearing,
+}
+
+/// The certificate's assumptions from the last switching event to the end of the run: the
+/// interval a post-fault design (`docs/theory.md` §7) promises something about.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AfterClearing {
+    /// The last switching event (s); the run's start when it has none.
+    pub from_s: f64,
+    /// The fraction of `[from_s, end]` where the bound holds and the input is the law.
+    pub assumed_fraction: f64,
+    /// Of that interval: the time the bound is exceeded, and the time the input departs from
+    /// the law (a limit binding, or the hold of a sampled law).
+    pub bound_exceeded_s: f64,
+    pub input_deviates_s: f64,
+}
+
+impl AfterClearing {
+    fn new(from: f64, end: f64, exceeded: &[Interval], deviates: &[Interval]) -> Self {
+        let span = (end - from).max(0.0);
+        let failing = union_within(&[exceeded, deviates], from, end);
+        Self {
+            from_s: from,
+            assumed_fraction: if span > 0.0 { 1.0 - failing / span } else { 1.0 },
+            bound_exceeded_s: union_within(&[exceeded], from, end),
+            input_deviates_s: union_within(&[deviates], from, end),
+        }
+    }
+}
+
+/// The length of the union of `sets` within `[from, end]`.
+fn union_within(sets: &[&[Interval]], from: f64, end: f64) -> f64 {
+    let mut clipped: Vec<(f64, f64)> = sets
+        .iter()
+        .flat_map(|s| s.iter())
+        .map(|i| (i.start.max(from), i.end.min(end)))
+        .filter(|(a, b)| b > a)
+        .collect();
+    clipped.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut total = 0.0;
+    let mut current: Option<(f64, f64)> = None;
+    for (a, b) in clipped {
+        current = match current {
+            Some((s, e)) if a <= e => Some((s, e.max(b))),
+            Some((s, e)) => {
+                total += e - s;
+                Some((a, b))
+            }
+            None => Some((a, b)),
+        };
+    }
+    total + current.map_or(0.0, |(s, e)| e - s)
 }
 
 /// The certificate of one run.
@@ -62,7 +116,7 @@ fn total(intervals: &[Interval]) -> f64 {
 
 impl CertificateSummary {
     /// `placement[k]`: the plant machine of subsystem k.
-    fn new(case: &Case, c: Certificate, placement: &[usize], mu_paper: f64) -> Self {
+    fn new(case: &Case, c: Certificate, placement: &[usize], mu_paper: f64, (from, end): (f64, f64)) -> Self {
         Self {
             holds_where_assumed: c.holds_where_assumed(),
             machines: c
@@ -70,6 +124,7 @@ impl CertificateSummary {
                 .into_iter()
                 .zip(placement)
                 .map(|(m, &i)| MachineCertificateSummary {
+                    after_clearing: AfterClearing::new(from, end, &m.bound_exceeded, &m.input_deviates),
                     name: case.machines[i].name.clone(),
                     samples: m.samples,
                     worst_slack: m.worst_slack.is_finite().then_some(m.worst_slack),
@@ -126,5 +181,43 @@ pub fn certify(
     };
     let mu_paper = design.solution().mu.paper;
     let cert = cert.map_err(fail)?;
-    Ok(Some(CertificateSummary::new(case, cert, &placement, mu_paper)))
+    let scenario = &prepared.study.scenario;
+    let cleared = scenario
+        .events
+        .iter()
+        .map(|e| e.t)
+        .fold(scenario.t_start, f64::max);
+    let end = trace.t.last().copied().unwrap_or(cleared);
+    Ok(Some(CertificateSummary::new(
+        case,
+        cert,
+        &placement,
+        mu_paper,
+        (cleared, end),
+    )))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn interval(start: f64, end: f64) -> Interval {
+        Interval { start, end }
+    }
+
+    /// Overlapping intervals count once, and only their part after the clearing.
+    #[test]
+    fn the_time_after_clearing_counts_each_failing_instant_once() {
+        let exceeded = [interval(0.1, 0.101), interval(2.0, 3.0)];
+        let deviates = [interval(0.1, 0.9), interval(2.5, 4.0)];
+        let a = AfterClearing::new(0.15, 10.0, &exceeded, &deviates);
+        // [0.15, 0.9] and [2, 4] fail: 0.75 + 2 s of 9.85 s.
+        assert!((a.assumed_fraction - (1.0 - 2.75 / 9.85)).abs() < 1e-12, "{a:?}");
+        assert!((a.bound_exceeded_s - 1.0).abs() < 1e-12);
+        assert!((a.input_deviates_s - 2.25).abs() < 1e-12);
+        assert_eq!(
+            AfterClearing::new(10.0, 10.0, &exceeded, &deviates).assumed_fraction,
+            1.0
+        );
+    }
 }
