@@ -77,6 +77,55 @@ fn case2_lists_both_ends_of_every_line_and_says_why_a_row_is_not_studied() {
     assert!(m > 0.0, "margin {m}");
 }
 
+/// Beside each CCT, the run at the scenario's own fault duration: the same metrics a
+/// `simulate` of that contingency gives, and a comparison that counts them row by row.
+#[test]
+fn each_contingency_is_also_run_at_the_scenario_s_own_fault_duration() {
+    use systems::analysis::{prepare, simulate_case};
+    use systems::cases::{ControllerKind, LineReading};
+    let s = screen("data/cases/case2.toml", None);
+    let done = s.run(Some(2), &|| {}).unwrap();
+    let mut settles_no_later = 0;
+    let mut pairs = 0;
+    for row in &done.rows {
+        let Outcome::Studied { controllers } = &row.outcome else {
+            continue;
+        };
+        let case = s.contingency_case(&row.contingency);
+        let prepared = prepare(&case, LineReading::Single).unwrap();
+        let design = systems::analysis::design(&case, &case.controller.run).unwrap();
+        for c in controllers {
+            let kind = *ControllerKind::ALL
+                .iter()
+                .find(|k| k.name() == c.controller)
+                .unwrap();
+            let m = simulate_case(&case, &prepared, kind, design.as_ref(), true)
+                .unwrap()
+                .metrics;
+            let at = c.at_scenario.expect("every search that ran has its run");
+            assert_eq!((at.stable, at.settled), (m.stable, m.settled), "{row:?}");
+            assert_eq!(at.settling_time, m.settling_time.filter(|_| m.settled));
+        }
+        let (a, b) = (
+            controllers[0].at_scenario.unwrap(),
+            controllers[1].at_scenario.unwrap(),
+        );
+        pairs += 1;
+        settles_no_later += usize::from(a.settling_or_infinity() <= b.settling_or_infinity());
+    }
+    let lines = done.comparison();
+    assert_eq!(lines.len(), 5, "{lines:?}");
+    for (line, name) in lines.iter().zip(["derived", "printed94", "open_loop"]) {
+        assert!(line.starts_with(&format!("{name}: median CCT ")), "{line}");
+    }
+    assert!(
+        lines[3].starts_with("derived against printed94: CCT at least as long on ")
+            && lines[3].ends_with(&format!("settles no later on {settles_no_later} of {pairs}")),
+        "{}",
+        lines[3]
+    );
+}
+
 #[test]
 fn tripping_a_step_up_transformer_islands_its_generator_and_is_not_simulated() {
     let s = screen("data/scenarios/kundur_full.toml", None);

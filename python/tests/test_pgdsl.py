@@ -152,6 +152,7 @@ def test_screen_gives_the_cli_s_csv_byte_for_byte(tmp_path, cli):
     assert df.attrs["csv"] == (tmp_path / "screen.csv").read_text()
     assert list(df.columns[:5]) == ["index", "line", "end", "bus", "outcome"]
     assert len(df) == 6 and "open_loop_cct_s" in df.columns
+    assert {"open_loop_settled", "open_loop_settling_s"} <= set(df.columns)
     # Shards merge into the same screening, as `pgdsl merge` makes it.
     sc = pgdsl.Scenario.load(path)
     shards = [sc.screen(lines=lines, shard=(k, 3), progress=False) for k in (3, 1, 2)]

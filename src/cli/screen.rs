@@ -176,6 +176,9 @@ pub(super) fn report(out: &mut impl Write, s: &Screening, written: &[PathBuf]) -
     s.write_table(&mut *out)?;
     let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     writeln!(out, "{}; wrote {}", s.summary(), names.join(", "))?;
+    for line in s.comparison() {
+        writeln!(out, "{line}")?;
+    }
     Ok(())
 }
 

@@ -41,7 +41,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::cct::{Cct, CctOptions, CctStatus, Reclosing, case_cct};
-use super::run::{Prepared, design, prepare};
+use super::run::{Prepared, design, prepare, simulate_case};
 use super::{AnalysisError, Interrupt, par_map_until};
 use crate::cases::{Case, Clearing, ControllerKind, FaultPlace, FaultSequence, LineReading};
 use crate::design_file::DesignedLoop;
@@ -146,6 +146,33 @@ pub struct ControllerCct {
     pub runs: usize,
     /// Why the search failed.
     pub problem: Option<String>,
+    /// The run at the scenario's own fault duration (`t_open − t_on`): how it ends and how
+    /// long it takes to settle (`None` when the search failed).
+    pub at_scenario: Option<AtScenario>,
+}
+
+/// One controller's run of a contingency with the scenario's own fault duration, the figure
+/// beside the CCT that says how well the controller damps (not only whether it holds).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AtScenario {
+    /// No loss of synchronism within the horizon.
+    pub stable: bool,
+    /// Stable, and every angle in the settling band for the last window
+    /// ([`crate::plant::RunMetrics::settled`]).
+    pub settled: bool,
+    /// The latest machine's settling time (s), when settled.
+    pub settling_time: Option<f64>,
+}
+
+impl AtScenario {
+    /// The settling time, `∞` for a run that did not settle or was lost: the order in which
+    /// a median over contingencies counts them.
+    pub fn settling_or_infinity(&self) -> f64 {
+        match (self.settled, self.settling_time) {
+            (true, Some(t)) => t,
+            _ => f64::INFINITY,
+        }
+    }
 }
 
 impl ControllerCct {
@@ -162,6 +189,7 @@ impl ControllerCct {
             non_monotonic: c.non_monotonic,
             runs: c.runs(),
             problem: None,
+            at_scenario: None,
         }
     }
 
@@ -174,6 +202,7 @@ impl ControllerCct {
             non_monotonic: false,
             runs: 0,
             problem: Some(problem),
+            at_scenario: None,
         }
     }
 }
@@ -329,13 +358,15 @@ impl Screen {
         &self.identity
     }
 
-    /// Simulations per contingency, at most: per controller the scan's `scan + 1` and the
-    /// bisection's halvings of a scan step down to the tolerance.
+    /// Simulations per contingency, at most: per controller the scan's `scan + 1`, the
+    /// bisection's halvings of a scan step down to the tolerance and the run at the
+    /// scenario's own fault duration.
     pub fn runs_per_contingency(&self) -> usize {
         let o = &self.options;
         let halvings = (o.upper / o.scan as f64 / o.tolerance).log2().ceil();
         // The bisection also ends on adjacent floats: at most 64 halvings of an f64.
-        self.case.controller.run.len() * (o.scan + 1 + halvings.clamp(0.0, 64.0) as usize)
+        // One more: the run at the scenario's own fault duration.
+        self.case.controller.run.len() * (o.scan + 2 + halvings.clamp(0.0, 64.0) as usize)
     }
 
     /// Every contingency on `threads` worker threads (`None`: one per core); `progress` is
@@ -405,12 +436,17 @@ impl Screen {
             .run
             .iter()
             .map(|&kind| {
-                let cct = match &prepared {
-                    Ok(p) => case_cct(&case, p, kind, design, &options).map_err(|e| e.to_string()),
+                let studied = match &prepared {
+                    Ok(p) => case_cct(&case, p, kind, design, &options)
+                        .and_then(|cct| Ok((cct, at_scenario(&case, p, kind, design)?)))
+                        .map_err(|e| e.to_string()),
                     Err(e) => Err(e.to_string()),
                 };
-                match cct {
-                    Ok(cct) => ControllerCct::from_cct(kind, &cct),
+                match studied {
+                    Ok((cct, at)) => ControllerCct {
+                        at_scenario: Some(at),
+                        ..ControllerCct::from_cct(kind, &cct)
+                    },
                     Err(problem) => ControllerCct::failed(kind, problem),
                 }
             })
@@ -470,6 +506,22 @@ impl Screen {
 
 /// FNV-1a, 64 bit, over the scenario's text as parsed and the input files it names (length, then
 /// bytes, one after the other).
+/// Contingency `case` with the scenario's own fault duration, its metrics only (no trace
+/// kept beyond what the metrics need).
+fn at_scenario(
+    case: &Case,
+    prepared: &Prepared,
+    kind: ControllerKind,
+    design: Option<&DesignedLoop>,
+) -> Result<AtScenario, AnalysisError> {
+    let m = simulate_case(case, prepared, kind, design, true)?.metrics;
+    Ok(AtScenario {
+        stable: m.stable,
+        settled: m.settled,
+        settling_time: m.settling_time.filter(|_| m.settled),
+    })
+}
+
 fn fingerprint(case: &Case) -> Result<String, ScreenError> {
     let mut files: Vec<&Path> = Vec::new();
     if let Some(n) = &case.imported {

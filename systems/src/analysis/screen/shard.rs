@@ -17,7 +17,7 @@ use super::{Contingency, ControllerCct, Outcome, Row, Screen, ScreenIdentity, Sc
 use crate::cases::Case;
 
 /// The `format` of a shard file; a file with another is not merged.
-pub const SHARD_FORMAT: &str = "pgdsl-screen-shard/2";
+pub const SHARD_FORMAT: &str = "pgdsl-screen-shard/3";
 
 /// The K-th of N slices of a contingency list (`1 ≤ k ≤ n`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -107,6 +107,20 @@ pub fn row_problem(row: &Row, identity: &ScreenIdentity) -> Option<String> {
     let within = |v: f64| v.is_finite() && (0.0..=o.upper).contains(&v);
     controllers.iter().find_map(|c: &ControllerCct| {
         let bad = |what: &str| Some(format!("{}: {what}", c.controller));
+        match (c.status, c.at_scenario) {
+            (Status::Failed, Some(_)) => return bad("a failed search with a run at the scenario's duration"),
+            (Status::Failed, None) => {}
+            (_, None) => return bad("no run at the scenario's fault duration"),
+            (_, Some(a)) => {
+                let consistent = match a.settling_time {
+                    Some(t) => a.settled && t.is_finite() && t >= 0.0,
+                    None => !a.settled,
+                };
+                if !consistent || (a.settled && !a.stable) {
+                    return bad(&format!("{a:?} at the scenario's duration: not what a run gives"));
+                }
+            }
+        }
         match (c.status, c.cct, c.unstable_from) {
             (Status::Found, Some(cct), Some(u)) => {
                 if !(within(cct) && within(u) && cct < u) {
