@@ -282,8 +282,8 @@ fn what_cannot_be_designed_is_named() {
 /// every machine's ε, ρ, c chosen at the paper's L2 level. The largest gain falls from 5e7
 /// (IEEE 39, the paper's constants over the same n−1 bounds) and 1e10 (NPCC) to the order of
 /// 1e3, and the laws, evaluated continuously on the one-axis machines they were designed on,
-/// hold and settle the scenarios' faults; the standard controls on the same machines are the
-/// comparison.
+/// hold and settle the scenarios' faults, and so do they sampled at 100 Hz; the standard
+/// controls on the same machines are the comparison.
 #[test]
 fn the_practical_designs_settle_with_gains_of_the_order_of_a_thousand() {
     use systems::network_design::constants::largest_gains;
@@ -302,6 +302,12 @@ fn the_practical_designs_settle_with_gains_of_the_order_of_a_thousand() {
         assert!(closed.metrics.settling_time.unwrap() < 6.0, "{scenario}");
         let standard = simulate_case(&case, &prepared, ControllerKind::Standard, None, false).unwrap();
         assert!(standard.metrics.stable, "{scenario}");
+        // A digital controller at 100 Hz behind a zero-order hold does the same.
+        let mut sampled = case.clone();
+        sampled.controller.evaluation = systems::plant::Evaluation::Sampled { period: 0.01 };
+        let run = simulate_case(&sampled, &prepared, ControllerKind::Derived, Some(&design), false).unwrap();
+        assert!(run.metrics.settled, "{scenario} at 100 Hz: {}", run.metrics.verdict());
+        assert!(run.metrics.settling_time.unwrap() < 6.0, "{scenario} at 100 Hz");
     }
 }
 
