@@ -306,7 +306,11 @@ fn the_practical_designs_settle_with_gains_of_the_order_of_a_thousand() {
         let mut sampled = case.clone();
         sampled.controller.evaluation = systems::plant::Evaluation::Sampled { period: 0.01 };
         let run = simulate_case(&sampled, &prepared, ControllerKind::Derived, Some(&design), false).unwrap();
-        assert!(run.metrics.settled, "{scenario} at 100 Hz: {}", run.metrics.verdict());
+        assert!(
+            run.metrics.settled,
+            "{scenario} at 100 Hz: {}",
+            run.metrics.verdict()
+        );
         assert!(run.metrics.settling_time.unwrap() < 6.0, "{scenario} at 100 Hz");
     }
 }
