@@ -144,12 +144,17 @@ pub struct ControllerCct {
     pub non_monotonic: bool,
     /// Simulations run.
     pub runs: usize,
-    /// Why the search failed.
+    /// Why the search failed; for a search that ended, why its run at the scenario's fault
+    /// duration failed.
     pub problem: Option<String>,
     /// The run at the scenario's own fault duration (`t_open − t_on`): how it ends and how
     /// long it takes to settle (`None` when the search failed).
     pub at_scenario: Option<AtScenario>,
 }
+
+/// How [`ControllerCct::problem`] begins when the search ended and only the run at the
+/// scenario's fault duration failed.
+pub const AT_SCENARIO_FAILED: &str = "the run at the scenario's fault duration failed: ";
 
 /// One controller's run of a contingency with the scenario's own fault duration, the figure
 /// beside the CCT that says how well the controller damps (not only whether it holds).
@@ -264,6 +269,11 @@ impl Row {
                         c.problem.as_deref().unwrap_or("")
                     )),
                     Status::UnstableWithoutFault => Some(format!("{} unstable without fault", c.controller)),
+                    _ if c.problem.is_some() => Some(format!(
+                        "{}: {}",
+                        c.controller,
+                        c.problem.as_deref().unwrap_or("")
+                    )),
                     _ if c.non_monotonic => Some(format!("{} non-monotonic", c.controller)),
                     _ => None,
                 })
@@ -436,18 +446,25 @@ impl Screen {
             .run
             .iter()
             .map(|&kind| {
-                let studied = match &prepared {
-                    Ok(p) => case_cct(&case, p, kind, design, &options)
-                        .and_then(|cct| Ok((cct, at_scenario(&case, p, kind, design)?)))
-                        .map_err(|e| e.to_string()),
-                    Err(e) => Err(e.to_string()),
+                let p = match &prepared {
+                    Ok(p) => p,
+                    Err(e) => return ControllerCct::failed(kind, e.to_string()),
                 };
-                match studied {
-                    Ok((cct, at)) => ControllerCct {
+                let cct = match case_cct(&case, p, kind, design, &options) {
+                    Ok(cct) => ControllerCct::from_cct(kind, &cct),
+                    Err(e) => return ControllerCct::failed(kind, e.to_string()),
+                };
+                // The CCT stands even when the run at the scenario's duration fails: the row
+                // keeps both, the failure as its problem.
+                match at_scenario(&case, p, kind, design) {
+                    Ok(at) => ControllerCct {
                         at_scenario: Some(at),
-                        ..ControllerCct::from_cct(kind, &cct)
+                        ..cct
                     },
-                    Err(problem) => ControllerCct::failed(kind, problem),
+                    Err(e) => ControllerCct {
+                        problem: Some(format!("{AT_SCENARIO_FAILED}{e}")),
+                        ..cct
+                    },
                 }
             })
             .collect();

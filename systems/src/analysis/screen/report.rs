@@ -196,6 +196,13 @@ impl Screening {
             if failed > 0 {
                 line += &format!("; {failed} failed");
             }
+            let without = all
+                .iter()
+                .filter(|c| c.status != Status::Failed && c.at_scenario.is_none())
+                .count();
+            if without > 0 {
+                line += &format!("; {without} without a run at the scenario's duration (the note says why)");
+            }
             lines.push(line);
         }
         for k in 1..names.len() {

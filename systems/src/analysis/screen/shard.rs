@@ -13,7 +13,9 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::{Contingency, ControllerCct, Outcome, Row, Screen, ScreenIdentity, Screening, Status};
+use super::{
+    AT_SCENARIO_FAILED, Contingency, ControllerCct, Outcome, Row, Screen, ScreenIdentity, Screening, Status,
+};
 use crate::cases::Case;
 
 /// The `format` of a shard file; a file with another is not merged.
@@ -110,7 +112,14 @@ pub fn row_problem(row: &Row, identity: &ScreenIdentity) -> Option<String> {
         match (c.status, c.at_scenario) {
             (Status::Failed, Some(_)) => return bad("a failed search with a run at the scenario's duration"),
             (Status::Failed, None) => {}
+            (_, None)
+                if c.problem
+                    .as_deref()
+                    .is_some_and(|p| p.starts_with(AT_SCENARIO_FAILED)) => {}
             (_, None) => return bad("no run at the scenario's fault duration"),
+            (_, Some(_)) if c.problem.is_some() => {
+                return bad("a run at the scenario's fault duration and a problem");
+            }
             (_, Some(a)) => {
                 let consistent = match a.settling_time {
                     Some(t) => a.settled && t.is_finite() && t >= 0.0,
@@ -403,7 +412,75 @@ pub fn recheck(screening: &Screening) -> Result<Option<String>, MergeError> {
 
 #[cfg(test)]
 mod tests {
-    use super::{ShardSpec, ranges};
+    use super::super::{AtScenario, End, ScreenOptions};
+    use super::*;
+
+    fn identity() -> ScreenIdentity {
+        ScreenIdentity {
+            scenario: "s.toml".into(),
+            name: "s".into(),
+            title: "s".into(),
+            fingerprint: "0".into(),
+            controllers: vec!["derived".into()],
+            options: ScreenOptions::default(),
+            lines: None,
+            t_on_s: 0.1,
+            post_clearing_s: 9.85,
+            contingencies: 1,
+            warnings: vec![],
+        }
+    }
+
+    fn row(at_scenario: Option<AtScenario>, problem: Option<&str>) -> Row {
+        Row {
+            contingency: Contingency {
+                index: 0,
+                line: "1-2".into(),
+                end: End::From,
+                bus: "1".into(),
+            },
+            outcome: Outcome::Studied {
+                controllers: vec![ControllerCct {
+                    controller: "derived".into(),
+                    status: Status::AtLeastUpper,
+                    cct: Some(1.0),
+                    unstable_from: None,
+                    non_monotonic: false,
+                    runs: 11,
+                    problem: problem.map(str::to_string),
+                    at_scenario,
+                }],
+            },
+        }
+    }
+
+    /// A CCT whose run at the scenario's duration failed keeps its CCT and says why; a row
+    /// without that run and without the reason, or with an impossible one, is refused.
+    #[test]
+    fn the_run_at_the_scenario_s_duration_is_checked_and_its_failure_kept() {
+        let id = identity();
+        let settled = AtScenario {
+            stable: true,
+            settled: true,
+            settling_time: Some(3.0),
+        };
+        assert_eq!(row_problem(&row(Some(settled), None), &id), None);
+        let failed = format!("{AT_SCENARIO_FAILED}the solver gave up");
+        let kept = row(None, Some(&failed));
+        assert_eq!(row_problem(&kept, &id), None);
+        assert!(kept.note().contains("the solver gave up"), "{}", kept.note());
+        assert!(row_problem(&row(None, None), &id).is_some());
+        let unsettled_with_time = AtScenario {
+            settled: false,
+            ..settled
+        };
+        assert!(row_problem(&row(Some(unsettled_with_time), None), &id).is_some());
+        let lost_but_settled = AtScenario {
+            stable: false,
+            ..settled
+        };
+        assert!(row_problem(&row(Some(lost_but_settled), None), &id).is_some());
+    }
 
     #[test]
     fn shards_are_round_robin_and_cover_the_list_once() {
