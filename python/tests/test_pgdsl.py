@@ -188,11 +188,18 @@ def test_progress_is_reported_on_the_caller_s_thread():
 
 def test_ctrl_c_stops_a_screening():
     sc = pgdsl.Scenario.load("data/scenarios/ieee39_full.toml")
+    # A process started in the background of a non-interactive shell inherits SIGINT ignored,
+    # and Python then leaves it so: Ctrl-C must mean KeyboardInterrupt here whatever started us.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
     started = time.monotonic()
     timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        sc.screen(threads=1, progress=False)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            sc.screen(threads=1, progress=False)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     # What was under way finished; nothing more started (the whole list takes minutes).
     assert time.monotonic() - started < 30
 
