@@ -73,63 +73,41 @@ fn the_paper_network_gives_the_printed_93_and_101() {
     assert_eq!(round4(&bounds[1].gamma1), [0.9662, 0.9662]);
 }
 
+/// `pgdsl design` of IEEE 39 (bus 39 the infinite bus) and of NPCC, as the shipped design
+/// files' headers give them.
+const IEEE39: [&str; 6] = [
+    "--network",
+    "data/networks/matpower/case39.m",
+    "--dynamics",
+    "data/networks/psse/ieee39/ieee39.dyr",
+    "--infinite",
+    "39:1",
+];
+const NPCC: [&str; 4] = [
+    "--network",
+    "data/networks/psse/npcc/npcc.raw",
+    "--dynamics",
+    "data/networks/psse/npcc/npcc_full.dyr",
+];
+
 /// The shipped design files are what their headers' commands write today: computed, never
 /// edited.
 #[test]
 fn the_shipped_designs_are_what_the_command_writes() {
     let dir = std::env::temp_dir().join(format!("pgdsl-netdesign-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let designs: [(&str, &[&str]); 4] = [
-        (
-            "ieee39_excitation",
-            &[
-                "--network",
-                "data/networks/matpower/case39.m",
-                "--dynamics",
-                "data/networks/psse/ieee39/ieee39.dyr",
-                "--infinite",
-                "39:1",
-            ],
-        ),
-        (
-            "npcc_excitation",
-            &[
-                "--network",
-                "data/networks/psse/npcc/npcc.raw",
-                "--dynamics",
-                "data/networks/psse/npcc/npcc_full.dyr",
-            ],
-        ),
-        (
-            "ieee39_practical",
-            &[
-                "--network",
-                "data/networks/matpower/case39.m",
-                "--dynamics",
-                "data/networks/psse/ieee39/ieee39.dyr",
-                "--infinite",
-                "39:1",
-                "--method",
-                "practical",
-            ],
-        ),
-        (
-            "npcc_practical",
-            &[
-                "--network",
-                "data/networks/psse/npcc/npcc.raw",
-                "--dynamics",
-                "data/networks/psse/npcc/npcc_full.dyr",
-                "--method",
-                "practical",
-            ],
-        ),
+    let practical = ["--method", "practical"];
+    let designs: [(&str, Vec<&str>); 4] = [
+        ("ieee39_excitation", IEEE39.to_vec()),
+        ("npcc_excitation", NPCC.to_vec()),
+        ("ieee39_practical", [&IEEE39[..], &practical].concat()),
+        ("npcc_practical", [&NPCC[..], &practical].concat()),
     ];
     for (name, args) in designs {
         let shipped = std::fs::read_to_string(root().join(format!("data/design/{name}.toml"))).unwrap();
         let written = dir.join(format!("{name}.toml"));
         let mut all = vec!["design"];
-        all.extend_from_slice(args);
+        all.extend_from_slice(&args);
         all.extend(["--write", written.to_str().unwrap()]);
         let o = pgdsl(&all);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -137,30 +115,11 @@ fn the_shipped_designs_are_what_the_command_writes() {
         let command = format!("pgdsl design {} --write FILE", args.join(" "));
         assert!(shipped.contains(&command), "{name}: the header names `{command}`");
     }
-    let stdout = String::from_utf8_lossy(
-        &pgdsl(&[
-            "design",
-            "--network",
-            "data/networks/psse/npcc/npcc.raw",
-            "--dynamics",
-            "data/networks/psse/npcc/npcc_full.dyr",
-        ])
-        .stdout,
-    )
-    .into_owned();
+    let stdout = String::from_utf8_lossy(&pgdsl(&[&["design"][..], &NPCC].concat()).stdout).into_owned();
     // NPCC: the 27 one-axis machines are designed, the 21 classical ones named as left out.
     assert_eq!(stdout.matches("Not designed (open loop)").count(), 21, "{stdout}");
     assert!(stdout.contains("(27 of 48 machines)"), "{stdout}");
-    let json = pgdsl(&[
-        "design",
-        "--network",
-        "data/networks/matpower/case39.m",
-        "--dynamics",
-        "data/networks/psse/ieee39/ieee39.dyr",
-        "--infinite",
-        "39:1",
-        "--json",
-    ]);
+    let json = pgdsl(&[&["design"][..], &IEEE39, &["--json"]].concat());
     let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
     assert_eq!(v["machines"].as_array().unwrap().len(), 9);
     assert_eq!(v["assumptions"]["field_ceiling"], 5.0);
@@ -319,15 +278,7 @@ fn the_practical_designs_settle_with_gains_of_the_order_of_a_thousand() {
 /// as the level loosens.
 #[test]
 fn the_practical_method_options_are_checked_and_the_trade_off_is_printed() {
-    let base = [
-        "design",
-        "--network",
-        "data/networks/matpower/case39.m",
-        "--dynamics",
-        "data/networks/psse/ieee39/ieee39.dyr",
-        "--infinite",
-        "39:1",
-    ];
+    let base = [&["design"][..], &IEEE39].concat();
     let o = pgdsl(&[&base[..], &["--mu", "0.1"]].concat());
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
