@@ -18,7 +18,7 @@ struct Ceiling {
 }
 
 impl FieldController for Ceiling {
-    fn field_voltage(&self, m: &LocalMeasurement) -> f64 {
+    fn field_voltage(&self, m: &LocalMeasurement, _z: &[f64]) -> f64 {
         if m.t < self.t_on { self.e_f0 } else { self.e_f_max }
     }
 }
@@ -181,7 +181,7 @@ fn each_controller_uses_only_its_own_measurements() {
             panic!("a field law")
         };
         assert_eq!(
-            controller.field_voltage(&measurement(0.2, &base[i])),
+            controller.field_voltage(&measurement(0.2, &base[i]), &[]),
             base[i].e_f_command
         );
     }
@@ -192,7 +192,7 @@ fn each_controller_uses_only_its_own_measurements() {
         let FieldInput::Law { controller, .. } = &controls[0].field else {
             unreachable!()
         };
-        let own = controller.field_voltage(&measurement(0.2, &moved[0]));
+        let own = controller.field_voltage(&measurement(0.2, &moved[0]), &[]);
         assert_eq!(moved[0].e_f_command, own, "{var:?}");
         if var == StateVar::Delta {
             assert_ne!(

@@ -274,6 +274,51 @@ fn the_practical_designs_settle_with_gains_of_the_order_of_a_thousand() {
     }
 }
 
+/// The voltage loop of the practical scenarios (docs/theory.md §8): on IEEE 39 after the bus-16
+/// fault, every terminal voltage is back within 0.01 p.u. of its set point from 5 s on
+/// (measured: within 0.005 at 5 s, the last excursion beyond 0.01 ends at 3.99 s), where
+/// without the loop the law holds the prefault angles and leaves 30_1, 35_1 and 36_1
+/// 0.04–0.06 p.u. away; the field is on its limit less than 1 s in all, never after 3 s.
+#[test]
+fn the_voltage_loop_brings_the_terminal_voltages_back_to_their_set_points() {
+    let (mut case, prepared, design, closed, _) =
+        closed_and_open("data/scenarios/ieee39_practical.toml", true);
+    assert!(case.controller.voltage_loop.is_some());
+    let off = |run: &systems::analysis::Run, from: f64| -> f64 {
+        let tr = &run.result.trace;
+        let k0 = tr.t.iter().position(|&t| t >= from).unwrap();
+        tr.machines
+            .iter()
+            .map(|m| {
+                m.v_t[k0..]
+                    .iter()
+                    .map(|v| (v - m.v_t[0]).abs())
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max)
+    };
+    let with_loop = off(&closed, 5.0);
+    assert!(with_loop <= 0.01, "largest |V_t − V_ref| after 5 s: {with_loop}");
+    assert!(
+        closed.metrics.settled && closed.metrics.settling_time.unwrap() < 5.0,
+        "{}",
+        closed.metrics.verdict()
+    );
+    let tr = &closed.result.trace;
+    let on_limit = tr.machines.iter().flat_map(|m| {
+        m.limits
+            .iter()
+            .zip(&tr.t)
+            .filter(|(l, _)| l.field)
+            .map(|(_, &t)| t)
+    });
+    assert!(on_limit.fold(0.0, f64::max) < 3.0);
+    case.controller.voltage_loop = None;
+    let without = simulate_case(&case, &prepared, ControllerKind::Derived, design.as_ref(), true).unwrap();
+    let without_loop = off(&without, 5.0);
+    assert!(without_loop > 0.04, "without the loop: {without_loop}");
+}
+
 /// `--mu` belongs to the practical method; `--trade-off` prints the curve, which never rises
 /// as the level loosens.
 #[test]

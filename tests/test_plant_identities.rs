@@ -164,7 +164,7 @@ struct HoldFlux {
 }
 
 impl FieldController for HoldFlux {
-    fn field_voltage(&self, m: &LocalMeasurement) -> f64 {
+    fn field_voltage(&self, m: &LocalMeasurement, _z: &[f64]) -> f64 {
         let e = m.p_e / m.i_q;
         e + (self.machine.x_d - self.machine.x_d_prime) * m.i_d
             + self.machine.saturation_value(e, self.saturation)
@@ -318,6 +318,40 @@ fn linearizes_the_electrical_power(cancel_own_speed: bool) {
                     );
                 }
             }
+        }
+    }
+}
+
+/// `Plant::voltage_angle_sensitivity`, the closed form of `∂V_t/∂δ` at constant `P_e`, against
+/// central differences of the plant's own (8)–(13) in `δ` and `E'_q`, at random states of
+/// the lossy plant: `dV/dδ|_P = V_δ − V_E P_δ / P_E`.
+#[test]
+fn the_voltage_angle_sensitivity_matches_finite_differences() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (plant, _) = lossy_plant();
+    let net = plant.reduce_intact().unwrap();
+    let op = plant.initialize(&paper_case(1).unwrap().setpoints).unwrap();
+    for _ in 0..20 {
+        let x = random_state(&mut rng, &op, plant.n_machines());
+        for i in 0..plant.n_machines() {
+            let h = 1e-6;
+            let at = |k: usize, dv: f64| {
+                let mut y = x.clone();
+                y[i * STATES_PER_MACHINE + k] += dv;
+                let el = &plant.electrical(&net, &y)[i];
+                (el.v_t, el.p_e)
+            };
+            let d = |k: usize| {
+                let ((v1, p1), (v0, p0)) = (at(k, h), at(k, -h));
+                ((v1 - v0) / (2.0 * h), (p1 - p0) / (2.0 * h))
+            };
+            let ((v_delta, p_delta), (v_e, p_e)) = (d(0), d(2));
+            let fd = v_delta - v_e * p_delta / p_e;
+            let exact = plant.voltage_angle_sensitivity(&net, &x, i);
+            assert!(
+                (exact - fd).abs() <= 1e-7 * (1.0 + fd.abs()),
+                "machine {i}: closed form {exact}, finite differences {fd}"
+            );
         }
     }
 }

@@ -55,7 +55,7 @@ struct Probe {
 }
 
 impl FieldController for Probe {
-    fn field_voltage(&self, m: &LocalMeasurement) -> f64 {
+    fn field_voltage(&self, m: &LocalMeasurement, _z: &[f64]) -> f64 {
         self.log
             .lock()
             .unwrap()
@@ -130,7 +130,7 @@ fn zero_order_hold_samples_on_the_grid() {
         log: EvalLog,
     }
     impl FieldController for Wobble {
-        fn field_voltage(&self, m: &LocalMeasurement) -> f64 {
+        fn field_voltage(&self, m: &LocalMeasurement, _z: &[f64]) -> f64 {
             self.log.lock().unwrap().push((m.t, 0.0, 0.0, 0.0));
             self.e_f0 + 5.0 * m.omega
         }
@@ -206,7 +206,7 @@ fn non_finite_control_is_a_typed_error() {
     let (plant, op, _, _) = smib(ValveLimits::default());
     struct Broken;
     impl FieldController for Broken {
-        fn field_voltage(&self, m: &LocalMeasurement) -> f64 {
+        fn field_voltage(&self, m: &LocalMeasurement, _z: &[f64]) -> f64 {
             if m.t > 0.3 { f64::NAN } else { 1.5 }
         }
     }
@@ -392,5 +392,91 @@ fn stiff_continuous_loop_is_reported() {
             "expected a stiffness report, got {:?} at {}",
             run.outcome, run.t_final
         ),
+    }
+}
+
+/// A field law with a state of its own (`z' = r`, `z(0) = 1`): the plant integrates it beside
+/// its own states, from the law's initial value, continuously also when the command is
+/// sampled, and keeps it out of `final_state`. A state whose derivative is not a number is a
+/// typed error naming it.
+#[test]
+fn a_field_law_s_own_states_are_integrated_with_the_plant() {
+    let (plant, op, _, _) = smib(ValveLimits::default());
+    struct Clock {
+        e_f0: f64,
+        rate: f64,
+    }
+    impl FieldController for Clock {
+        fn field_voltage(&self, _m: &LocalMeasurement, z: &[f64]) -> f64 {
+            self.e_f0 + 1e-3 * z[0]
+        }
+        fn n_states(&self) -> usize {
+            1
+        }
+        fn state_names(&self) -> Vec<&'static str> {
+            vec!["clock"]
+        }
+        fn initial_states(&self, _m: &LocalMeasurement, z: &mut [f64]) {
+            z[0] = 1.0;
+        }
+        fn state_derivatives(&self, _m: &LocalMeasurement, _z: &[f64], dz: &mut [f64]) {
+            dz[0] = self.rate;
+        }
+    }
+    let e_f0 = op.machines[0].e_f0;
+    for evaluation in [Evaluation::Continuous, Evaluation::Sampled { period: 0.1 }] {
+        let controls = [MachineControl::excitation(
+            Box::new(Clock { e_f0, rate: 2.0 }),
+            evaluation,
+        )];
+        let run = simulate(
+            &plant,
+            &op,
+            &controls,
+            &Scenario::new(1.0),
+            &SimOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(run.final_state.len(), plant.n_states());
+        let (t, cmd) = (&run.trace.t, &run.trace.machines[0].e_f_command);
+        for (&t, &c) in t.iter().zip(cmd) {
+            // Held at the last sample when sampled: z then was 1 + 2 (k·0.1). A sample
+            // instant has a row on either side of the new sample; both are skipped.
+            let t_seen = match evaluation {
+                Evaluation::Continuous => t,
+                Evaluation::Sampled { period } => {
+                    if ((t / period).round() - t / period).abs() < 1e-9 && t > 0.0 {
+                        continue;
+                    }
+                    (t / period).floor() * period
+                }
+            };
+            let expected = e_f0 + 1e-3 * (1.0 + 2.0 * t_seen);
+            assert!(
+                (c - expected).abs() < 1e-12,
+                "{evaluation:?} at {t}: {c} vs {expected}"
+            );
+        }
+    }
+    let controls = [MachineControl::excitation(
+        Box::new(Clock { e_f0, rate: f64::NAN }),
+        Evaluation::Continuous,
+    )];
+    let err = simulate(
+        &plant,
+        &op,
+        &controls,
+        &Scenario::new(1.0),
+        &SimOptions::default(),
+    )
+    .unwrap_err();
+    match err {
+        SimError::NonFinite {
+            machine, quantity, ..
+        } => {
+            assert_eq!((machine, quantity), (0, Quantity::LawState("clock")));
+            assert!(err.to_string().contains("the field law's state `clock`"), "{err}");
+        }
+        other => panic!("expected NonFinite, got {other}"),
     }
 }

@@ -198,6 +198,27 @@ fn bad_controller_and_solver_sections_are_named() {
         "`controller.design`",
         "edited/nowhere.toml does not exist",
     );
+    let voltage_loop = |body: &str| format!("{exc}\n[controller.voltage_loop]\n{body}\n");
+    error(
+        &voltage_loop("time_constant = 0.0"),
+        "`controller.voltage_loop.time_constant`",
+        "must be positive, got 0",
+    );
+    error(
+        &voltage_loop("time_constant = 0.2\nrange_deg = 120.0"),
+        "`controller.voltage_loop.range_deg`",
+        "must lie in (0, 90] degrees",
+    );
+    error(
+        &voltage_loop("gain = 1.0"),
+        "unknown field `gain`",
+        "time_constant",
+    );
+    error(
+        &format!("{steam}\n[controller.voltage_loop]\ntime_constant = 0.2\n"),
+        "`controller.voltage_loop`",
+        "steam valve",
+    );
     error(
         &format!("{exc}\n[solver]\nrtol = -1e-8\n"),
         "`solver.rtol`",

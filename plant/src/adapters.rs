@@ -97,7 +97,7 @@ impl ExcitationAdapter {
 }
 
 impl FieldController for ExcitationAdapter {
-    fn field_voltage(&self, m: &LocalMeasurement) -> f64 {
+    fn field_voltage(&self, m: &LocalMeasurement, _z: &[f64]) -> f64 {
         self.k_c * self.u_f(m, self.v_f(m) + self.own_speed_term(m))
     }
 }
@@ -119,8 +119,98 @@ pub struct OffsetField {
 }
 
 impl FieldController for OffsetField {
-    fn field_voltage(&self, m: &LocalMeasurement) -> f64 {
-        self.law.field_voltage(m) + self.offset
+    fn field_voltage(&self, m: &LocalMeasurement, z: &[f64]) -> f64 {
+        self.law.field_voltage(m, z) + self.offset
+    }
+
+    fn n_states(&self) -> usize {
+        self.law.n_states()
+    }
+
+    fn state_names(&self) -> Vec<&'static str> {
+        self.law.state_names()
+    }
+
+    fn initial_states(&self, m: &LocalMeasurement, z: &mut [f64]) {
+        self.law.initial_states(m, z);
+    }
+
+    fn state_derivatives(&self, m: &LocalMeasurement, z: &[f64], dz: &mut [f64]) {
+        self.law.state_derivatives(m, z, dz);
+    }
+}
+
+/// A voltage loop around a law that regulates the rotor angle (`docs/theory.md` §8).
+///
+/// The excitation laws of (49) drive `x = [δ − δ0, ω, P_e − P_m0]` to zero: after a change of
+/// topology they hold the prefault angle and power, and the terminal voltage goes wherever
+/// the new network puts it. This wrapper moves the angle reference by a PI law of the voltage
+/// error `e = V_t − V_ref`:
+///
+/// `ζ' = e / (T_V S)`, `δ_ref = δ0 + sat(ζ + e / S)`, `sat` to `±ζ_max`,
+///
+/// with `S = −∂V_t/∂δ|_{P_e}` the machine's own sensitivity (p.u. per rad). The proportional
+/// part is the angle step that would remove the error at constant power if the rest of the
+/// network stood still; the integral removes what remains with the time constant `T_V`, so
+/// that an equilibrium of the closed loop has `V_t = V_ref`, `ω = 0`, `P_e = P_m0`: the
+/// equilibrium an AVR gives. A higher `V_t` asks for a larger angle at the same power, hence
+/// a lower E'_q. The law itself is unchanged: it sees the angle `δ − (δ_ref − δ0)`. The
+/// integrator stops at `±ζ_max` (conditional integration: no windup), which keeps the
+/// reference within the region the law was designed for.
+pub struct VoltageTrim {
+    pub law: Box<dyn FieldController>,
+    /// `V_ref` (p.u.): the terminal voltage of the steady state.
+    pub v_ref: f64,
+    /// `1 / S` (rad per p.u.).
+    pub inverse_sensitivity: f64,
+    /// `T_V` (s).
+    pub time_constant: f64,
+    /// `ζ_max` (rad).
+    pub range: f64,
+}
+
+impl VoltageTrim {
+    /// `δ_ref − δ0 = sat(ζ + e / S)`.
+    fn shift(&self, m: &LocalMeasurement, z: &[f64]) -> f64 {
+        (z[0] + self.inverse_sensitivity * (m.v_t - self.v_ref)).clamp(-self.range, self.range)
+    }
+
+    /// The measurement with the angle taken from the moved reference.
+    fn shifted(&self, m: &LocalMeasurement, z: &[f64]) -> LocalMeasurement {
+        LocalMeasurement {
+            delta: m.delta - self.shift(m, z),
+            ..*m
+        }
+    }
+}
+
+impl FieldController for VoltageTrim {
+    fn field_voltage(&self, m: &LocalMeasurement, z: &[f64]) -> f64 {
+        self.law.field_voltage(&self.shifted(m, z), &z[1..])
+    }
+
+    fn n_states(&self) -> usize {
+        1 + self.law.n_states()
+    }
+
+    fn state_names(&self) -> Vec<&'static str> {
+        let mut names = vec!["zeta"];
+        names.extend(self.law.state_names());
+        names
+    }
+
+    fn initial_states(&self, m: &LocalMeasurement, z: &mut [f64]) {
+        z[0] = 0.0;
+        let shifted = self.shifted(m, z);
+        self.law.initial_states(&shifted, &mut z[1..]);
+    }
+
+    fn state_derivatives(&self, m: &LocalMeasurement, z: &[f64], dz: &mut [f64]) {
+        let rate = self.inverse_sensitivity * (m.v_t - self.v_ref) / self.time_constant;
+        let outward = (z[0] >= self.range && rate > 0.0) || (z[0] <= -self.range && rate < 0.0);
+        dz[0] = if outward { 0.0 } else { rate };
+        self.law
+            .state_derivatives(&self.shifted(m, z), &z[1..], &mut dz[1..]);
     }
 }
 
@@ -158,5 +248,90 @@ impl ValveAdapter {
 impl ValveController for ValveAdapter {
     fn valve_command(&self, m: &LocalMeasurement) -> f64 {
         self.p_c0 + (self.law)(&self.deviation(m))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A law that returns the angle it sees, so the tests read the moved reference off it.
+    struct Angle;
+
+    impl FieldController for Angle {
+        fn field_voltage(&self, m: &LocalMeasurement, _z: &[f64]) -> f64 {
+            m.delta
+        }
+    }
+
+    fn trim() -> VoltageTrim {
+        VoltageTrim {
+            law: Box::new(Angle),
+            v_ref: 1.05,
+            inverse_sensitivity: 2.0,
+            time_constant: 0.2,
+            range: 0.3,
+        }
+    }
+
+    fn at(v_t: f64) -> LocalMeasurement {
+        LocalMeasurement {
+            t: 0.0,
+            delta: 0.5,
+            omega: 0.0,
+            p_e: 1.0,
+            q_e: 0.2,
+            i_d: 0.3,
+            i_q: 0.9,
+            p_m: f64::NAN,
+            x_e: f64::NAN,
+            v_t,
+            e_q_prime: 1.1,
+        }
+    }
+
+    /// At the set point with ζ = 0 the loop changes nothing: the law's own command, and
+    /// `ζ' = 0`, so the steady state stays an equilibrium.
+    #[test]
+    fn the_voltage_loop_leaves_the_steady_state_alone() {
+        let (t, mut z, mut dz) = (trim(), [f64::NAN], [f64::NAN]);
+        t.initial_states(&at(1.05), &mut z);
+        assert_eq!(z, [0.0]);
+        assert_eq!(t.field_voltage(&at(1.05), &z), 0.5);
+        t.state_derivatives(&at(1.05), &z, &mut dz);
+        assert_eq!(dz, [0.0]);
+        assert_eq!((t.n_states(), t.state_names()), (1, vec!["zeta"]));
+    }
+
+    /// A voltage 0.01 p.u. high moves the reference up by `e/S + ζ` (the law sees a smaller
+    /// angle), `ζ' = e/(T_V S)`; at the range the reference saturates and the integrator stops
+    /// pushing outward, but comes back at once.
+    #[test]
+    fn the_voltage_loop_is_a_pi_law_of_the_voltage_error_with_a_bounded_reference() {
+        let t = trim();
+        let (e, mut dz) = (0.01, [0.0]);
+        let seen = t.field_voltage(&at(1.05 + e), &[0.1]);
+        assert!((seen - (0.5 - 0.1 - 2.0 * e)).abs() < 1e-15, "{seen}");
+        t.state_derivatives(&at(1.05 + e), &[0.1], &mut dz);
+        assert!((dz[0] - 2.0 * e / 0.2).abs() < 1e-15, "{dz:?}");
+        assert_eq!(t.field_voltage(&at(1.5), &[0.1]), 0.5 - 0.3);
+        t.state_derivatives(&at(1.05 + e), &[0.3], &mut dz);
+        assert_eq!(dz, [0.0]);
+        t.state_derivatives(&at(1.05 - e), &[0.3], &mut dz);
+        assert!(dz[0] < 0.0);
+    }
+
+    /// An offset law forwards its inner law's states.
+    #[test]
+    fn an_offset_law_forwards_the_states_of_the_law_it_shifts() {
+        let o = OffsetField {
+            law: Box::new(trim()),
+            offset: 1.0,
+        };
+        assert_eq!(o.n_states(), 1);
+        assert_eq!(o.field_voltage(&at(1.05), &[0.0]), 1.5);
+        let mut dz = [0.0];
+        o.state_derivatives(&at(1.06), &[0.0], &mut dz);
+        assert!(dz[0] > 0.0);
     }
 }

@@ -17,8 +17,32 @@ use super::measurement::LocalMeasurement;
 
 /// A decentralized excitation law: the field-voltage command `E_f = k_c u_f` (p.u.) from the
 /// machine's own measurements, before the field limits (the plant clips, (7)).
+///
+/// A law may have states of its own `z` (an integrator, e.g. [`VoltageTrim`]'s): the plant
+/// integrates them with its own, after all of the plant's states, from
+/// [`initial_states`](Self::initial_states) at the run's start; a static law has none, and
+/// `z` is then empty. A sampled law's states still evolve continuously; the command is held.
+///
+/// [`VoltageTrim`]: super::VoltageTrim
 pub trait FieldController: Send + Sync {
-    fn field_voltage(&self, m: &LocalMeasurement) -> f64;
+    /// The command at the measurement `m` and the law's own states `z`.
+    fn field_voltage(&self, m: &LocalMeasurement, z: &[f64]) -> f64;
+
+    /// The number of the law's own states (0: a static law).
+    fn n_states(&self) -> usize {
+        0
+    }
+
+    /// Their names, in order (for messages).
+    fn state_names(&self) -> Vec<&'static str> {
+        Vec::new()
+    }
+
+    /// The states at the run's start, from the measurement there.
+    fn initial_states(&self, _m: &LocalMeasurement, _z: &mut [f64]) {}
+
+    /// `dz` at the measurement `m` and the states `z`.
+    fn state_derivatives(&self, _m: &LocalMeasurement, _z: &[f64], _dz: &mut [f64]) {}
 }
 
 /// A decentralized steam-valve law: the valve command `P_c` (p.u.) of (5) from the
@@ -32,7 +56,7 @@ pub trait ValveController: Send + Sync {
 pub struct ConstantField(pub f64);
 
 impl FieldController for ConstantField {
-    fn field_voltage(&self, _m: &LocalMeasurement) -> f64 {
+    fn field_voltage(&self, _m: &LocalMeasurement, _z: &[f64]) -> f64 {
         self.0
     }
 }

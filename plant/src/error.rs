@@ -113,6 +113,8 @@ pub enum Quantity {
     State(&'static str),
     /// A state of a library generator's slot (`exciter.vr`).
     SlotState(crate::generator::SlotState),
+    /// A state of the field law itself (e.g. `zeta`, [`VoltageTrim`](crate::VoltageTrim)'s).
+    LawState(&'static str),
     FieldCommand,
     ValveCommand,
 }
@@ -122,6 +124,7 @@ impl std::fmt::Display for Quantity {
         match self {
             Quantity::State(name) => write!(f, "state `{name}` (or its derivative)"),
             Quantity::SlotState(s) => write!(f, "state `{s}` (or its derivative)"),
+            Quantity::LawState(s) => write!(f, "the field law's state `{s}` (or its derivative)"),
             Quantity::FieldCommand => write!(f, "field-voltage command E_f"),
             Quantity::ValveCommand => write!(f, "valve command P_c"),
         }

@@ -317,6 +317,38 @@ impl Plant {
         machine_electrical(net, &self.stator, &sources)
     }
 
+    /// `∂V_t/∂δ` of machine `i` at constant `P_e` (p.u. per rad) at the state `x` on `net`,
+    /// every other source held: how far its terminal voltage moves when a law that holds its
+    /// power moves its angle (the plant gain of [`VoltageTrim`](super::VoltageTrim)'s loop).
+    ///
+    /// With the source `e = s E e^{jΔ}` about `s = 1, Δ = 0` (machine frame, `E = e_q − j e_d`),
+    /// the current `I = Y_ii e + I_r` (`I_r` the other sources' part, held), `V = e − Z I` with
+    /// the stator `Z = r_a + j x`, and `P = Re(e I*)`: `dV/dΔ|_P = V_Δ − V_s P_Δ / P_s`, each
+    /// partial exact (`∂e/∂s = E`, `∂e/∂Δ = jE`). NaN where `P_s = 0` (no power to hold).
+    pub fn voltage_angle_sensitivity(&self, net: &ReducedNetwork, x: &[f64], i: usize) -> f64 {
+        use nalgebra::Complex;
+        let el = &self.electrical(net, x)[i];
+        let src = self.source(x, i);
+        let e = Complex::new(src.e_q, -src.e_d);
+        let current = Complex::new(el.i_q, -el.i_d);
+        let y = Complex::new(net.g[(i, i)], net.b[(i, i)]);
+        let (r_a, x_s) = self.stator[i];
+        let z = Complex::new(r_a, x_s);
+        let v = e - z * current;
+        let partials = |de: Complex<f64>| {
+            let di = y * de;
+            let dv = de - z * di;
+            let dp = (de * current.conj() + e * di.conj()).re;
+            ((v.conj() * dv).re / v.norm(), dp)
+        };
+        let (v_s, p_s) = partials(e);
+        let (v_delta, p_delta) = partials(Complex::<f64>::i() * e);
+        if p_s == 0.0 {
+            return f64::NAN;
+        }
+        v_delta - v_s * p_delta / p_s
+    }
+
     /// Local measurement of machine `i`. On a library machine it is what the design model
     /// (the one-axis machine of its [`MachineData`]) would see at the same terminal voltage
     /// and current ([`LocalMeasurement::design_view`]): a law designed on that model reads the

@@ -39,7 +39,7 @@ use crate::number::Num;
 use crate::plant::generator::Generator;
 use crate::plant::{
     ConstantCommand, Evaluation, ExcitationAdapter, FieldController, FieldInput, MachineControl, MachineData,
-    MachineOperatingPoint, OffsetField, OperatingPoint, Plant, TurbineInput, ValveAdapter,
+    MachineOperatingPoint, OffsetField, OperatingPoint, Plant, TurbineInput, ValveAdapter, VoltageTrim,
     linear_excitation_law,
 };
 
@@ -79,6 +79,15 @@ pub enum ControllerError {
     SteamValveOnLibrary { name: String, model: String },
     #[error("the prefault network: {0}")]
     Network(String),
+    #[error(
+        "machine #{machine} (`{name}`): its terminal voltage does not fall as its angle rises at constant power (−∂V_t/∂δ = {} p.u./rad), so the voltage loop cannot act through its angle reference",
+        Num(*sensitivity)
+    )]
+    VoltageLoopSensitivity {
+        machine: usize,
+        name: String,
+        sensitivity: f64,
+    },
 }
 
 /// How strictly the design's model parameters must match the plant's machine data.
@@ -172,7 +181,7 @@ pub fn derived_controls(
                             ..op.machines[i]
                         };
                         let adapter = adapter(&design_point, law);
-                        let offset = op.machines[i].e_f0 - adapter.field_voltage(&m0);
+                        let offset = op.machines[i].e_f0 - adapter.field_voltage(&m0, &[]);
                         MachineControl {
                             field: FieldInput::Law {
                                 controller: Box::new(OffsetField {
@@ -208,6 +217,65 @@ pub fn derived_controls(
                 controls[i] = MachineControl::steam_valve(Box::new(adapter), evaluation);
             }
         }
+    }
+    Ok(controls)
+}
+
+/// The voltage loop around the derived excitation law ([`VoltageTrim`], `docs/theory.md` §8):
+/// `ζ' = e / (T_V S)`, `δ_ref = δ0 + sat(ζ + e / S)` with `e = V_t − V_ref`, from each
+/// machine's own sensitivity `S = −∂V_t/∂δ|_{P_e}` ([`Plant::voltage_angle_sensitivity`]), so
+/// that every machine's loop has the time constant `T_V`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VoltageLoop {
+    /// `T_V` (s).
+    pub time_constant: f64,
+    /// `ζ_max` (rad).
+    pub range: f64,
+}
+
+/// `controls` with every field law wrapped in the voltage loop `vl`, its `V_ref` the
+/// machine's terminal voltage at the steady state `op` (the set point its AVR holds), its
+/// gains from the machine's sensitivity `S` there. A machine whose voltage does
+/// not fall as its angle rises at constant power (`S ≤ 0`) cannot be regulated through its
+/// angle reference: an error naming it. Inputs other than field laws are left as they are.
+pub fn with_voltage_loop(
+    mut controls: Vec<MachineControl>,
+    plant: &Plant,
+    op: &OperatingPoint,
+    vl: VoltageLoop,
+) -> Result<Vec<MachineControl>, ControllerError> {
+    check_counts(plant, op, Evaluation::Continuous)?;
+    let net = plant
+        .reduce_intact()
+        .map_err(|e| ControllerError::Network(e.to_string()))?;
+    let el = plant.electrical(&net, &op.state);
+    for (i, c) in controls.iter_mut().enumerate() {
+        c.field = match std::mem::replace(&mut c.field, FieldInput::Constant) {
+            FieldInput::Law {
+                controller,
+                evaluation,
+            } => {
+                let sensitivity = -plant.voltage_angle_sensitivity(&net, &op.state, i);
+                if !(sensitivity > 0.0 && sensitivity.is_finite()) {
+                    return Err(ControllerError::VoltageLoopSensitivity {
+                        machine: i,
+                        name: plant.machines()[i].name.clone(),
+                        sensitivity,
+                    });
+                }
+                FieldInput::Law {
+                    controller: Box::new(VoltageTrim {
+                        law: controller,
+                        v_ref: plant.measurement(0.0, &op.state, &el, i).v_t,
+                        inverse_sensitivity: 1.0 / sensitivity,
+                        time_constant: vl.time_constant,
+                        range: vl.range,
+                    }),
+                    evaluation,
+                }
+            }
+            other => other,
+        };
     }
     Ok(controls)
 }

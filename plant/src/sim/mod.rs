@@ -20,7 +20,7 @@ use std::collections::BTreeMap;
 
 use integrate::integrate;
 use schedule::{SampleKind, boundaries};
-use segment::{Held, Segment, SyncMonitor, Workspace, inertia_weighted_mean};
+use segment::{Held, Segment, SyncMonitor, Workspace, inertia_weighted_mean, law_state_ranges};
 
 use super::control::{Evaluation, FieldInput, MachineControl, TurbineInput};
 use super::error::{Quantity, SimError};
@@ -63,6 +63,7 @@ pub struct SimResult {
     pub summary: RunSummary,
     /// Time of the last state: the horizon, or the step at which synchronism was lost.
     pub t_final: f64,
+    /// The plant's state at `t_final` (the field laws' own states are not part of it).
     pub final_state: Vec<f64>,
     pub stats: SimStats,
 }
@@ -157,7 +158,11 @@ pub fn simulate_from(
     }
     let mut cache: BTreeMap<Topology, ReducedNetwork> = BTreeMap::new();
     let mut t = scenario.t_start;
+    // The field laws' own states follow the plant's, from their initial values at t_start.
+    let law_states = law_state_ranges(controls);
+    let n_law = law_states.last().map_or(0, |r| r.end);
     let mut x = x0.to_vec();
+    x.resize(plant.n_states() + n_law, 0.0);
     let mut held: Vec<Held> = op
         .machines
         .iter()
@@ -171,7 +176,8 @@ pub fn simulate_from(
         .collect();
     {
         let net = network(plant, scenario, &mut cache, &topology, t)?;
-        sample(plant, net, controls, &all_samples, t, &x, &mut held)?;
+        initialize_law_states(plant, net, controls, &law_states, t, &mut x);
+        sample(plant, net, controls, &law_states, &all_samples, t, &x, &mut held)?;
     }
     // Without an infinite bus the angles are judged relative to the centre of inertia.
     let coi_weights: Option<Vec<f64>> = plant
@@ -223,6 +229,7 @@ pub fn simulate_from(
                 plant,
                 net,
                 controls,
+                law_states: &law_states,
                 held: &held,
                 op,
                 d: scenario.disturbance.values(n, 0.5 * (t + b.t)),
@@ -233,7 +240,7 @@ pub fn simulate_from(
                 summary: summary.as_mut(),
                 record_interval: options.record_interval,
                 valve_overshoot: false,
-                ws: RefCell::new(Workspace::new(plant, net)),
+                ws: RefCell::new(Workspace::new(plant, net, n_law)),
             };
             seg.point(t, &x, true);
             let result = integrate(&mut seg, t, b.t, &x, options);
@@ -259,6 +266,7 @@ pub fn simulate_from(
                     drop(seg);
                     x = y_last;
                     if let Some(lost) = sync.lost {
+                        x.truncate(plant.n_states());
                         return Ok(SimResult {
                             outcome: Outcome::LostSynchronism(lost),
                             trace: trace.unwrap_or_default(),
@@ -289,7 +297,7 @@ pub fn simulate_from(
         }
         if !b.samples.is_empty() {
             let net = network(plant, scenario, &mut cache, &topology, t)?;
-            sample(plant, net, controls, &b.samples, t, &x, &mut held)?;
+            sample(plant, net, controls, &law_states, &b.samples, t, &x, &mut held)?;
         }
     }
     if trace.is_some() || summary.is_some() {
@@ -299,6 +307,7 @@ pub fn simulate_from(
             plant,
             net,
             controls,
+            law_states: &law_states,
             held: &held,
             op,
             d: scenario.disturbance.values(n, t),
@@ -309,10 +318,11 @@ pub fn simulate_from(
             summary: summary.as_mut(),
             record_interval: 0.0,
             valve_overshoot: false,
-            ws: RefCell::new(Workspace::new(plant, net)),
+            ws: RefCell::new(Workspace::new(plant, net, n_law)),
         };
         seg.point(t, &x, true);
     }
+    x.truncate(plant.n_states());
     Ok(SimResult {
         outcome: Outcome::Completed,
         trace: trace.unwrap_or_default(),
@@ -350,17 +360,43 @@ fn network<'c>(
     Ok(&cache[topology])
 }
 
-/// Refreshes the zero-order holds listed in `due` at `(t, x)`.
+/// The field laws' own states at `(t, x)` into their places in `x` (after the plant's).
+pub(super) fn initialize_law_states(
+    plant: &Plant,
+    net: &ReducedNetwork,
+    controls: &[MachineControl],
+    law_states: &[std::ops::Range<usize>],
+    t: f64,
+    x: &mut [f64],
+) {
+    if law_states.iter().all(|r| r.is_empty()) {
+        return;
+    }
+    let el = plant.electrical(net, x);
+    let n_plant = plant.n_states();
+    for (i, r) in law_states.iter().enumerate() {
+        if let (false, FieldInput::Law { controller, .. }) = (r.is_empty(), &controls[i].field) {
+            let meas = plant.measurement(t, x, &el, i);
+            controller.initial_states(&meas, &mut x[n_plant + r.start..n_plant + r.end]);
+        }
+    }
+}
+
+/// Refreshes the zero-order holds listed in `due` at `(t, x)` (`x` with the field laws'
+/// states after the plant's, at `law_states`).
+#[allow(clippy::too_many_arguments)]
 pub(super) fn sample(
     plant: &Plant,
     net: &ReducedNetwork,
     controls: &[MachineControl],
+    law_states: &[std::ops::Range<usize>],
     due: &[(usize, SampleKind)],
     t: f64,
     x: &[f64],
     held: &mut [Held],
 ) -> Result<(), SimError> {
     let el = plant.electrical(net, x);
+    let z = &x[plant.n_states()..];
     for &(i, kind) in due {
         let meas = plant.measurement(t, x, &el, i);
         match (kind, &controls[i].field, &controls[i].turbine) {
@@ -372,7 +408,7 @@ pub(super) fn sample(
                 },
                 _,
             ) => {
-                let v = controller.field_voltage(&meas);
+                let v = controller.field_voltage(&meas, &z[law_states[i].clone()]);
                 if v.is_nan() {
                     return Err(SimError::NonFinite {
                         t,

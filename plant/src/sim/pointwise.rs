@@ -2,9 +2,9 @@
 
 use std::cell::{Cell, RefCell};
 
-use super::sample;
 use super::schedule::SampleKind;
-use super::segment::{Held, Segment, SyncMonitor, Workspace};
+use super::segment::{Held, Segment, SyncMonitor, Workspace, law_state_ranges};
+use super::{initialize_law_states, sample};
 use crate::control::MachineControl;
 use crate::error::SimError;
 use crate::init::OperatingPoint;
@@ -15,7 +15,8 @@ use crate::trace::MachineSample;
 /// The closed-loop right-hand side at one point `(t, x)` on the network `net`, outside a
 /// simulation: writes `dx` and returns everything a trace row holds (applied inputs, `γ_i`,
 /// `g_i`, limit activity). Sampled controllers are evaluated as if a sample were taken at
-/// `(t, x)`. `d` is the disturbance in force (one entry per machine).
+/// `(t, x)`, and a field law's own states at their initial values there. `d` is the
+/// disturbance in force (one entry per machine).
 #[allow(clippy::too_many_arguments)]
 pub fn closed_loop_derivative(
     plant: &Plant,
@@ -73,7 +74,13 @@ pub fn closed_loop_derivative(
     let all: Vec<(usize, SampleKind)> = (0..n)
         .flat_map(|i| [(i, SampleKind::Field), (i, SampleKind::Valve)])
         .collect();
-    sample(plant, net, controls, &all, t, x, &mut held)?;
+    // A law's own states at their initial values at (t, x).
+    let law_states = law_state_ranges(controls);
+    let n_law = law_states.last().map_or(0, |r| r.end);
+    let mut xz = x.to_vec();
+    xz.resize(x.len() + n_law, 0.0);
+    initialize_law_states(plant, net, controls, &law_states, t, &mut xz);
+    sample(plant, net, controls, &law_states, &all, t, &xz, &mut held)?;
     let mut sync = SyncMonitor {
         threshold: f64::INFINITY,
         delta0: Vec::new(),
@@ -87,6 +94,7 @@ pub fn closed_loop_derivative(
         plant,
         net,
         controls,
+        law_states: &law_states,
         held: &held,
         op,
         d: d.to_vec(),
@@ -97,10 +105,12 @@ pub fn closed_loop_derivative(
         summary: None,
         record_interval: 0.0,
         valve_overshoot: false,
-        ws: RefCell::new(Workspace::new(plant, net)),
+        ws: RefCell::new(Workspace::new(plant, net, n_law)),
     };
     let mut ws = seg.ws.borrow_mut();
-    seg.evaluate(&mut ws, t, x, dx, true);
+    let mut dxz = vec![0.0; xz.len()];
+    seg.evaluate(&mut ws, t, &xz, &mut dxz, true);
+    dx.copy_from_slice(&dxz[..x.len()]);
     if let Some((t, machine, quantity)) = seg.nonfinite.get() {
         return Err(SimError::NonFinite { t, machine, quantity });
     }

@@ -2,6 +2,7 @@
 //! fixed held (sampled) inputs, as an `ode_solvers::System`.
 
 use std::cell::{Cell, RefCell};
+use std::ops::Range;
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector};
@@ -167,7 +168,8 @@ pub(crate) struct Workspace {
 }
 
 impl Workspace {
-    pub fn new(plant: &Plant, net: &ReducedNetwork) -> Self {
+    /// For `plant` on `net`, with `n_law_states` states of the field laws after the plant's.
+    pub fn new(plant: &Plant, net: &ReducedNetwork, n_law_states: usize) -> Self {
         let n = plant.n_machines();
         let held = MachineDrive {
             e_f: 0.0,
@@ -180,7 +182,7 @@ impl Workspace {
             drives: vec![held; n],
             inputs: vec![Inputs::default(); n],
             motion: vec![ValveMotion::default(); n],
-            row_dx: vec![0.0; plant.n_states()],
+            row_dx: vec![0.0; plant.n_states() + n_law_states],
             gamma: vec![0.0; n],
             samples: vec![MachineSample::default(); n],
             flags: vec![LimitFlags::default(); n],
@@ -194,6 +196,9 @@ pub(crate) struct Segment<'a> {
     pub plant: &'a Plant,
     pub net: &'a ReducedNetwork,
     pub controls: &'a [MachineControl],
+    /// Where each machine's field-law states sit among the laws' states, which follow the
+    /// plant's in the integrated vector ([`law_state_ranges`]).
+    pub law_states: &'a [Range<usize>],
     pub held: &'a [Held],
     pub op: &'a OperatingPoint,
     pub d: Vec<f64>,
@@ -215,17 +220,43 @@ pub(crate) struct Segment<'a> {
     pub ws: RefCell<Workspace>,
 }
 
+/// Where each machine's field-law states sit among all the laws' states: machine after
+/// machine, an empty range for a static law or no law.
+pub(crate) fn law_state_ranges(controls: &[MachineControl]) -> Vec<Range<usize>> {
+    let mut start = 0;
+    controls
+        .iter()
+        .map(|c| {
+            let n = match &c.field {
+                FieldInput::Law { controller, .. } => controller.n_states(),
+                _ => 0,
+            };
+            start += n;
+            start - n..start
+        })
+        .collect()
+}
+
 impl Segment<'_> {
-    /// Field command of machine `i` before limits.
-    fn field_command(&self, i: usize, m: &LocalMeasurement) -> f64 {
+    /// Field command of machine `i` before limits, at the laws' states `z`; with a law that
+    /// has states of its own, also their derivatives into `dz`.
+    fn field_command(&self, i: usize, m: &LocalMeasurement, z: &[f64], dz: &mut [f64]) -> f64 {
         match &self.controls[i].field {
             // `Standard` is for library generators (the validation refuses it elsewhere).
             FieldInput::Constant | FieldInput::Standard => self.op.machines[i].e_f0,
             FieldInput::Law {
                 controller,
-                evaluation: Evaluation::Continuous,
-            } => controller.field_voltage(m),
-            FieldInput::Law { .. } => self.held[i].e_f_command,
+                evaluation,
+            } => {
+                let r = self.law_states[i].clone();
+                if !r.is_empty() {
+                    controller.state_derivatives(m, &z[r.clone()], &mut dz[r.clone()]);
+                }
+                match evaluation {
+                    Evaluation::Continuous => controller.field_voltage(m, &z[r]),
+                    Evaluation::Sampled { .. } => self.held[i].e_f_command,
+                }
+            }
         }
     }
 
@@ -258,9 +289,13 @@ impl Segment<'_> {
         } = ws;
         self.plant.load_sources(x, network);
         loaded_electrical_into(self.net, self.plant.stator(), network, el);
+        // The field laws' own states follow the plant's.
+        let n_plant = self.plant.n_states();
+        let z = &x[n_plant..];
+        let (dx, dz) = dx.split_at_mut(n_plant);
         for (i, machine) in self.plant.machines().iter().enumerate() {
             if let Generator::Standard(g) = &self.plant.generators()[i] {
-                let u = self.standard_into(i, g, t, x, el, dx);
+                let u = self.standard_into(i, g, t, x, el, dx, dz);
                 flags[i] = LimitFlags {
                     field: u.field_clipped,
                     valve_position: u.governor_limit,
@@ -273,7 +308,7 @@ impl Segment<'_> {
                 continue;
             }
             let meas = self.plant.measurement(t, x, el, i);
-            let e_f_command = self.field_command(i, &meas);
+            let e_f_command = self.field_command(i, &meas, z, dz);
             let (e_f, field_clipped) = machine.field_limits.apply(e_f_command);
             if !e_f.is_finite() {
                 self.flag(t, i, Quantity::FieldCommand);
@@ -320,6 +355,11 @@ impl Segment<'_> {
             && let Some((machine, q)) = self.plant.state_quantity(k)
         {
             self.flag(t, machine, q);
+        }
+        if let Some(k) = dz.iter().position(|v| !v.is_finite())
+            && let Some(machine) = self.law_states.iter().position(|r| r.contains(&k))
+        {
+            self.flag(t, machine, self.law_state_quantity(machine, k));
         }
         if !full {
             return;
@@ -389,10 +429,24 @@ impl Segment<'_> {
         }
     }
 
+    /// The name of the field law's state `k` (among all the laws' states) of `machine`.
+    fn law_state_quantity(&self, machine: usize, k: usize) -> Quantity {
+        let name = match &self.controls[machine].field {
+            FieldInput::Law { controller, .. } => controller
+                .state_names()
+                .get(k - self.law_states[machine].start)
+                .copied(),
+            _ => None,
+        };
+        Quantity::LawState(name.unwrap_or("?"))
+    }
+
     /// A library generator's slots at `(t, x)` into its part of `dx`: the [`Vars`] from the
     /// network's quantities, the stabilizer's `V_s`, the field voltage (its exciter's, held,
-    /// or a law's after the field limits), the torque (its governor's or held), then each
-    /// slot's derivatives; the slots the run does not use stay frozen.
+    /// or a law's after the field limits, the law's own states' derivatives into `dz`), the
+    /// torque (its governor's or held), then each slot's derivatives; the slots the run does
+    /// not use stay frozen.
+    #[allow(clippy::too_many_arguments)]
     fn standard_into(
         &self,
         i: usize,
@@ -401,6 +455,7 @@ impl Segment<'_> {
         x: &[f64],
         el: &[Electrical],
         dx: &mut [f64],
+        dz: &mut [f64],
     ) -> Inputs {
         let span = self.plant.span(i);
         let (xs, dxs) = (&x[span.range()], &mut dx[span.range()]);
@@ -447,7 +502,8 @@ impl Segment<'_> {
                 (e_fd, e_fd, ex.at_limit(x_e, &v))
             }
             _ => {
-                let command = self.field_command(i, &self.plant.measurement(t, x, el, i));
+                let z = &x[self.plant.n_states()..];
+                let command = self.field_command(i, &self.plant.measurement(t, x, el, i), z, dz);
                 let (e_fd, clipped) = match control.field {
                     FieldInput::Law { .. } => self.plant.machines()[i].field_limits.apply(command),
                     _ => (command, false),

@@ -207,6 +207,19 @@ pub(crate) struct ControllerFile {
     pub design: Option<String>,
     /// `"exact"` or `"model_error"`.
     pub parameter_check: Option<String>,
+    /// `[controller.voltage_loop]`: the slow voltage loop around the derived excitation law.
+    pub voltage_loop: Option<VoltageLoopFile>,
+}
+
+/// `[controller.voltage_loop]`: the voltage loop of time constant `time_constant`,
+/// `|ζ| ≤ range_deg`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct VoltageLoopFile {
+    /// Seconds.
+    pub time_constant: f64,
+    /// Degrees; 20 when not given.
+    pub range_deg: Option<f64>,
 }
 
 /// `[solver]`: tolerances of the integration and thresholds of the verdicts.

@@ -5,7 +5,7 @@
 
 use serde::Serialize;
 
-use crate::controllers::{EXCITATION_EVALUATION, ParameterCheck, STEAM_VALVE_EVALUATION};
+use crate::controllers::{EXCITATION_EVALUATION, ParameterCheck, STEAM_VALVE_EVALUATION, VoltageLoop};
 use crate::design_file::{ControlLoop, DesignFile};
 use crate::plant::Evaluation;
 
@@ -170,6 +170,9 @@ pub struct ControllerSettings {
     /// the paper's design of the loop (`data/design/`); its loop is the scenario's.
     pub design: DesignFile,
     pub parameter_check: ParameterCheck,
+    /// `[controller.voltage_loop]`: the slow voltage loop around the derived excitation law
+    /// (`docs/theory.md` §8); none when not given.
+    pub voltage_loop: Option<VoltageLoop>,
 }
 
 impl ControllerSettings {
@@ -183,6 +186,7 @@ impl ControllerSettings {
             },
             design,
             parameter_check: ParameterCheck::Exact,
+            voltage_loop: None,
         }
     }
 }

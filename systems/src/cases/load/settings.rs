@@ -7,10 +7,14 @@ use super::Loader;
 use crate::cases::error::CaseError;
 use crate::cases::file::{ControllerFile, SolverFile};
 use crate::cases::{Case, ControllerKind, ControllerSettings};
-use crate::controllers::{ParameterCheck, paper_design_file};
+use crate::controllers::{ParameterCheck, VoltageLoop, paper_design_file};
 use crate::design_file::{ControlLoop, DesignFile, DesignFileError, loop_name};
 use crate::number::Num;
 use crate::plant::{Evaluation, MetricsOptions, SYNC_LOSS_THRESHOLD_MAX_DEG, SimError, SimOptions, Solver};
+
+/// `controller.voltage_loop.range_deg` when not given: the angle reference moves at most 20°
+/// from the prefault angle, a change of operating point the size of a line outage's.
+const DEFAULT_VOLTAGE_LOOP_RANGE_DEG: f64 = 20.0;
 
 impl Loader<'_> {
     pub(super) fn controller(
@@ -59,6 +63,30 @@ impl Loader<'_> {
                     format!("expected \"continuous\" or \"sampled\", got \"{other}\""),
                 ));
             }
+        }
+        if let Some(v) = &f.voltage_loop {
+            if control_loop != ControlLoop::Excitation {
+                return Err(self.invalid(
+                    "controller.voltage_loop",
+                    "the voltage loop moves the excitation law's angle reference; this scenario's loop is the steam valve",
+                ));
+            }
+            let time_constant =
+                self.positive("controller.voltage_loop.time_constant".into(), v.time_constant)?;
+            let range_deg = v.range_deg.unwrap_or(DEFAULT_VOLTAGE_LOOP_RANGE_DEG);
+            if !(range_deg > 0.0 && range_deg <= 90.0) {
+                return Err(self.invalid(
+                    "controller.voltage_loop.range_deg",
+                    format!(
+                        "must lie in (0, 90] degrees (the angle reference may move that far), got {}",
+                        Num(range_deg)
+                    ),
+                ));
+            }
+            s.voltage_loop = Some(VoltageLoop {
+                time_constant,
+                range: range_deg.to_radians(),
+            });
         }
         s.parameter_check = match f.parameter_check.as_deref() {
             None | Some("exact") => ParameterCheck::Exact,
