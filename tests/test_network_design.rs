@@ -357,6 +357,14 @@ fn the_practical_certificate_holds_and_says_how_much_of_the_post_fault_time_it_c
     let cert = systems::analysis::certify(&case, &prepared, design.as_ref(), &closed)
         .unwrap()
         .unwrap();
+    // With a voltage loop the reference moves: the certificate about δ0 says it does not apply.
+    let mut moving = case.clone();
+    moving.controller.voltage_loop = Some(systems::controllers::VoltageLoop {
+        time_constant: 0.2,
+        range: 0.35,
+    });
+    let err = systems::analysis::certify(&moving, &prepared, design.as_ref(), &closed).unwrap_err();
+    assert!(err.to_string().contains("voltage loop"), "{err}");
     assert!(cert.holds_where_assumed);
     for m in &cert.machines {
         let a = &m.after_clearing;

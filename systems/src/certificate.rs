@@ -132,6 +132,10 @@ pub enum CertificateError {
         "machine `{name}` is a library machine ({model}): the certificate checks the design model's inequality (50)/(83) with its interconnection γ_i of (16), which only the paper's machine records; run the scenario with `machines = \"paper\"` for the certificate"
     )]
     LibraryMachine { name: String, model: String },
+    #[error(
+        "the scenario's voltage loop ([controller.voltage_loop]) moves the law's angle reference, and the certificate checks (50)/(83) about the fixed steady state (docs/theory.md §8); remove the loop for the certificate"
+    )]
+    MovingReference,
 }
 
 /// Relative tolerance of the inequality check: the terms are evaluated in

@@ -8,7 +8,7 @@ use serde::Serialize;
 use super::AnalysisError;
 use super::run::{Prepared, Run, context, run_setup};
 use crate::cases::Case;
-use crate::certificate::{self, Certificate, ExceededBy, Interval, L2Estimate};
+use crate::certificate::{self, Certificate, CertificateError, ExceededBy, Interval, L2Estimate};
 use crate::controllers::placement;
 use crate::design_file::{DerivedLaw, DesignedLoop};
 
@@ -158,6 +158,13 @@ pub fn certify(
     let Some(design) = design.filter(|_| run.controller.is_derived()) else {
         return Ok(None);
     };
+    if case.controller.voltage_loop.is_some() {
+        return Err(AnalysisError::Certificate {
+            file: case.source.clone(),
+            context: context(run.reading, run.controller),
+            source: CertificateError::MovingReference,
+        });
+    }
     let (plant, _) = run_setup(case, prepared, run.controller)?;
     let op = &prepared.op;
     let trace = &run.result.trace;
