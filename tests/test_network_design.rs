@@ -278,7 +278,7 @@ fn the_practical_designs_settle_with_gains_of_the_order_of_a_thousand() {
 /// fault, every terminal voltage is back within 0.01 p.u. of its set point from 5 s on
 /// (measured: within 0.005 at 5 s, the last excursion beyond 0.01 ends at 3.99 s), where
 /// without the loop the law holds the prefault angles and leaves 30_1, 35_1 and 36_1
-/// 0.04–0.06 p.u. away; the field is on its limit less than 1 s in all, never after 3 s.
+/// 0.04–0.06 p.u. away; each field is on its limit less than 1 s, never after 3 s.
 #[test]
 fn the_voltage_loop_brings_the_terminal_voltages_back_to_their_set_points() {
     let (mut case, prepared, design, closed, _) =
@@ -313,6 +313,9 @@ fn the_voltage_loop_brings_the_terminal_voltages_back_to_their_set_points() {
             .map(|(_, &t)| t)
     });
     assert!(on_limit.fold(0.0, f64::max) < 3.0);
+    for m in &closed.metrics.machines {
+        assert!(m.time_on_field_limit < 1.0, "{m:?}");
+    }
     case.controller.voltage_loop = None;
     let without = simulate_case(&case, &prepared, ControllerKind::Derived, design.as_ref(), true).unwrap();
     let without_loop = off(&without, 5.0);

@@ -215,6 +215,11 @@ fn bad_controller_and_solver_sections_are_named() {
         "time_constant",
     );
     error(
+        &voltage_loop("time_constant = 0.2").replace(run, "run = [\"printed94\", \"open_loop\"]"),
+        "`controller.voltage_loop`",
+        "has no \"derived\"",
+    );
+    error(
         &format!("{steam}\n[controller.voltage_loop]\ntime_constant = 0.2\n"),
         "`controller.voltage_loop`",
         "steam valve",

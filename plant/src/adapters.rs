@@ -149,14 +149,19 @@ impl FieldController for OffsetField {
 ///
 /// `ζ' = e / (T_V S)`, `δ_ref = δ0 + sat(ζ + e / S)`, `sat` to `±ζ_max`,
 ///
-/// with `S = −∂V_t/∂δ|_{P_e}` the machine's own sensitivity (p.u. per rad). The proportional
-/// part is the angle step that would remove the error at constant power if the rest of the
-/// network stood still; the integral removes what remains with the time constant `T_V`, so
-/// that an equilibrium of the closed loop has `V_t = V_ref`, `ω = 0`, `P_e = P_m0`: the
-/// equilibrium an AVR gives. A higher `V_t` asks for a larger angle at the same power, hence
-/// a lower E'_q. The law itself is unchanged: it sees the angle `δ − (δ_ref − δ0)`. The
-/// integrator stops at `±ζ_max` (conditional integration: no windup), which keeps the
-/// reference within the region the law was designed for.
+/// with `S = −∂V_t/∂δ|_{P_e}` the machine's own sensitivity (p.u. per rad). If the inner loop
+/// were instant and the rest of the network stood still, `e = e0 − S (δ_ref − δ0)`: the
+/// proportional part then removes half of a voltage step at once, and the integral the rest
+/// with the time constant `2 T_V`. An equilibrium of the closed loop has `V_t = V_ref`,
+/// `ω = 0`, `P_e = P_m0`: the equilibrium an AVR gives. A higher `V_t` asks for a larger
+/// angle at the same power, hence a lower E'_q. The law itself is unchanged: it sees the
+/// angle `δ − (δ_ref − δ0)`. While the reference is on its bound `±ζ_max` the integrator
+/// tracks the bound: `ζ' = (sat(ζ + e/S) − ζ)/T_V`, which is `e/(T_V S)` off the bound and
+/// `(±ζ_max − ζ)/T_V` on it (back-calculation: ζ never winds up past the bound), which keeps
+/// the reference within the region the law was designed for.
+///
+/// `range` must be positive and the other numbers finite (`systems::controllers::with_voltage_loop`
+/// checks them); `time_constant` positive.
 pub struct VoltageTrim {
     pub law: Box<dyn FieldController>,
     /// `V_ref` (p.u.): the terminal voltage of the steady state.
@@ -170,9 +175,14 @@ pub struct VoltageTrim {
 }
 
 impl VoltageTrim {
-    /// `δ_ref − δ0 = sat(ζ + e / S)`.
+    /// `ζ + e / S`, before the bound.
+    fn demand(&self, m: &LocalMeasurement, z: &[f64]) -> f64 {
+        z[0] + self.inverse_sensitivity * (m.v_t - self.v_ref)
+    }
+
+    /// `δ_ref − δ0 = sat(ζ + e / S)` (`max`/`min`, not `clamp`: no panic on a bad range).
     fn shift(&self, m: &LocalMeasurement, z: &[f64]) -> f64 {
-        (z[0] + self.inverse_sensitivity * (m.v_t - self.v_ref)).clamp(-self.range, self.range)
+        self.demand(m, z).max(-self.range).min(self.range)
     }
 
     /// The measurement with the angle taken from the moved reference.
@@ -206,9 +216,10 @@ impl FieldController for VoltageTrim {
     }
 
     fn state_derivatives(&self, m: &LocalMeasurement, z: &[f64], dz: &mut [f64]) {
-        let rate = self.inverse_sensitivity * (m.v_t - self.v_ref) / self.time_constant;
-        let outward = (z[0] >= self.range && rate > 0.0) || (z[0] <= -self.range && rate < 0.0);
-        dz[0] = if outward { 0.0 } else { rate };
+        // Back-calculation, `ζ' = (e/S + sat(ζ + e/S) − (ζ + e/S))/T_V`: the derivative stays
+        // continuous, which a switch to ζ' = 0 on the bound would not be (the solver then
+        // creeps along the switching surface: a 10 s run took 1–9 s in place of 20 ms).
+        dz[0] = (self.shift(m, z) - z[0]) / self.time_constant;
         self.law
             .state_derivatives(&self.shifted(m, z), &z[1..], &mut dz[1..]);
     }
@@ -305,7 +316,8 @@ mod tests {
 
     /// A voltage 0.01 p.u. high moves the reference up by `e/S + ζ` (the law sees a smaller
     /// angle), `ζ' = e/(T_V S)`; at the range the reference saturates and the integrator stops
-    /// pushing outward, but comes back at once.
+    /// pushing outward, but comes back at once. A voltage dip that saturates the reference by
+    /// its proportional part alone (a fault) takes ζ to the bound, not past it.
     #[test]
     fn the_voltage_loop_is_a_pi_law_of_the_voltage_error_with_a_bounded_reference() {
         let t = trim();
@@ -315,10 +327,19 @@ mod tests {
         t.state_derivatives(&at(1.05 + e), &[0.1], &mut dz);
         assert!((dz[0] - 2.0 * e / 0.2).abs() < 1e-15, "{dz:?}");
         assert_eq!(t.field_voltage(&at(1.5), &[0.1]), 0.5 - 0.3);
+        // On the bound, ζ tracks it: ζ' = (ζ_max − ζ)/T_V, 0 at ζ = ζ_max, inward beyond.
         t.state_derivatives(&at(1.05 + e), &[0.3], &mut dz);
         assert_eq!(dz, [0.0]);
+        t.state_derivatives(&at(1.05 + e), &[0.4], &mut dz);
+        assert!((dz[0] - (0.3 - 0.4) / 0.2).abs() < 1e-12, "{dz:?}");
         t.state_derivatives(&at(1.05 - e), &[0.3], &mut dz);
         assert!(dz[0] < 0.0);
+        // A dip that saturates the reference by e/S alone: ζ heads for the bound, not past it.
+        t.state_derivatives(&at(0.5), &[0.0], &mut dz);
+        assert!((dz[0] - (-0.3 / 0.2)).abs() < 1e-12, "{dz:?}");
+        t.state_derivatives(&at(0.5), &[-0.3], &mut dz);
+        assert!(dz[0].abs() < 1e-12, "{dz:?}");
+        assert_eq!(t.field_voltage(&at(0.5), &[0.0]), 0.5 + 0.3);
     }
 
     /// An offset law forwards its inner law's states.

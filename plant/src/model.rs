@@ -321,10 +321,11 @@ impl Plant {
     /// every other source held: how far its terminal voltage moves when a law that holds its
     /// power moves its angle (the plant gain of [`VoltageTrim`](super::VoltageTrim)'s loop).
     ///
-    /// With the source `e = s E e^{jΔ}` about `s = 1, Δ = 0` (machine frame, `E = e_q − j e_d`),
-    /// the current `I = Y_ii e + I_r` (`I_r` the other sources' part, held), `V = e − Z I` with
-    /// the stator `Z = r_a + j x`, and `P = Re(e I*)`: `dV/dΔ|_P = V_Δ − V_s P_Δ / P_s`, each
-    /// partial exact (`∂e/∂s = E`, `∂e/∂Δ = jE`). NaN where `P_s = 0` (no power to hold).
+    /// With the source `e = (E + s) e^{jΔ}` about `s = 0, Δ = 0` (machine frame,
+    /// `E = e_q − j e_d`; the field moves `e_q`, the rotor turns the whole source), the current
+    /// `I = Y_ii e + I_r` (`I_r` the other sources' part, held), `V = e − Z I` with the stator
+    /// `Z = r_a + j x`, and `P = Re(e I*)`: `dV/dΔ|_P = V_Δ − V_s P_Δ / P_s`, each partial
+    /// exact (`∂e/∂s = 1`, `∂e/∂Δ = jE`). NaN where `P_s = 0` (no power to hold).
     pub fn voltage_angle_sensitivity(&self, net: &ReducedNetwork, x: &[f64], i: usize) -> f64 {
         use nalgebra::Complex;
         let el = &self.electrical(net, x)[i];
@@ -341,7 +342,7 @@ impl Plant {
             let dp = (de * current.conj() + e * di.conj()).re;
             ((v.conj() * dv).re / v.norm(), dp)
         };
-        let (v_s, p_s) = partials(e);
+        let (v_s, p_s) = partials(Complex::new(1.0, 0.0));
         let (v_delta, p_delta) = partials(Complex::<f64>::i() * e);
         if p_s == 0.0 {
             return f64::NAN;

@@ -56,6 +56,8 @@ pub enum ControllerError {
     DesignCount { designs: usize, machines: usize },
     #[error("the operating point has {got} machine(s), the plant {machines}")]
     OperatingPointCount { got: usize, machines: usize },
+    #[error("{got} machine control(s) for the plant's {machines} machines")]
+    ControlCount { got: usize, machines: usize },
     #[error(
         "machine #{machine} (`{name}`): the design's `{parameter}` = {design} differs from the plant's {plant} (a design for other machines? use ParameterCheck::ModelError for a deliberate model error)"
     )]
@@ -244,7 +246,19 @@ pub fn with_voltage_loop(
     op: &OperatingPoint,
     vl: VoltageLoop,
 ) -> Result<Vec<MachineControl>, ControllerError> {
-    check_counts(plant, op, Evaluation::Continuous)?;
+    let machines = plant.n_machines();
+    if op.machines.len() != machines {
+        return Err(ControllerError::OperatingPointCount {
+            got: op.machines.len(),
+            machines,
+        });
+    }
+    if controls.len() != machines {
+        return Err(ControllerError::ControlCount {
+            got: controls.len(),
+            machines,
+        });
+    }
     let net = plant
         .reduce_intact()
         .map_err(|e| ControllerError::Network(e.to_string()))?;

@@ -13,9 +13,9 @@ pub(super) type SegmentEnd = (f64, Vec<f64>, ode_solvers::dop_shared::Stats);
 
 /// Integrates one segment `[t0, t1]` from `x`.
 ///
-/// A plant of up to four machines is integrated in a fixed-size vector (on the stack), so the
-/// solver's vector arithmetic allocates nothing; a larger one in a `DVector`. The arithmetic
-/// is the same element by element either way.
+/// A state of 5, 10, 15 or 20 entries (up to four paper machines, no law states) is integrated
+/// in a fixed-size vector (on the stack), so the solver's vector arithmetic allocates nothing;
+/// any other in a `DVector`. The arithmetic is the same element by element either way.
 pub(super) fn integrate(
     seg: &mut Segment<'_>,
     t0: f64,

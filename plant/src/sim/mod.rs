@@ -20,7 +20,7 @@ use std::collections::BTreeMap;
 
 use integrate::integrate;
 use schedule::{SampleKind, boundaries};
-use segment::{Held, Segment, SyncMonitor, Workspace, inertia_weighted_mean, law_state_ranges};
+use segment::{Held, LawStates, Segment, SyncMonitor, Workspace, inertia_weighted_mean};
 
 use super::control::{Evaluation, FieldInput, MachineControl, TurbineInput};
 use super::error::{Quantity, SimError};
@@ -159,10 +159,9 @@ pub fn simulate_from(
     let mut cache: BTreeMap<Topology, ReducedNetwork> = BTreeMap::new();
     let mut t = scenario.t_start;
     // The field laws' own states follow the plant's, from their initial values at t_start.
-    let law_states = law_state_ranges(controls);
-    let n_law = law_states.last().map_or(0, |r| r.end);
+    let law_states = LawStates::of(plant, controls);
     let mut x = x0.to_vec();
-    x.resize(plant.n_states() + n_law, 0.0);
+    x.resize(plant.n_states() + law_states.len(), 0.0);
     let mut held: Vec<Held> = op
         .machines
         .iter()
@@ -176,7 +175,7 @@ pub fn simulate_from(
         .collect();
     {
         let net = network(plant, scenario, &mut cache, &topology, t)?;
-        initialize_law_states(plant, net, controls, &law_states, t, &mut x);
+        initialize_law_states(plant, net, controls, &law_states, t, &mut x)?;
         sample(plant, net, controls, &law_states, &all_samples, t, &x, &mut held)?;
     }
     // Without an infinite bus the angles are judged relative to the centre of inertia.
@@ -240,7 +239,7 @@ pub fn simulate_from(
                 summary: summary.as_mut(),
                 record_interval: options.record_interval,
                 valve_overshoot: false,
-                ws: RefCell::new(Workspace::new(plant, net, n_law)),
+                ws: RefCell::new(Workspace::new(plant, net, &law_states)),
             };
             seg.point(t, &x, true);
             let result = integrate(&mut seg, t, b.t, &x, options);
@@ -318,7 +317,7 @@ pub fn simulate_from(
             summary: summary.as_mut(),
             record_interval: 0.0,
             valve_overshoot: false,
-            ws: RefCell::new(Workspace::new(plant, net, n_law)),
+            ws: RefCell::new(Workspace::new(plant, net, &law_states)),
         };
         seg.point(t, &x, true);
     }
@@ -360,26 +359,36 @@ fn network<'c>(
     Ok(&cache[topology])
 }
 
-/// The field laws' own states at `(t, x)` into their places in `x` (after the plant's).
+/// The field laws' own states at `(t, x)` into their places in `x` (after the plant's); a
+/// law that starts a state at a non-finite value is a [`SimError::NonFiniteInput`] naming it.
 pub(super) fn initialize_law_states(
     plant: &Plant,
     net: &ReducedNetwork,
     controls: &[MachineControl],
-    law_states: &[std::ops::Range<usize>],
+    law_states: &LawStates,
     t: f64,
     x: &mut [f64],
-) {
-    if law_states.iter().all(|r| r.is_empty()) {
-        return;
+) -> Result<(), SimError> {
+    if law_states.len() == 0 {
+        return Ok(());
     }
     let el = plant.electrical(net, x);
-    let n_plant = plant.n_states();
-    for (i, r) in law_states.iter().enumerate() {
+    let n_plant = law_states.offset;
+    for (i, r) in law_states.ranges.iter().enumerate() {
         if let (false, FieldInput::Law { controller, .. }) = (r.is_empty(), &controls[i].field) {
             let meas = plant.measurement(t, x, &el, i);
-            controller.initial_states(&meas, &mut x[n_plant + r.start..n_plant + r.end]);
+            let z = &mut x[n_plant + r.start..n_plant + r.end];
+            controller.initial_states(&meas, z);
+            if let Some(k) = z.iter().position(|v| !v.is_finite()) {
+                let name = controller.state_names().get(k).copied().unwrap_or("?");
+                return Err(SimError::NonFiniteInput {
+                    what: format!("initial value of the field law's state `{name}` of machine #{i}"),
+                    value: z[k],
+                });
+            }
         }
     }
+    Ok(())
 }
 
 /// Refreshes the zero-order holds listed in `due` at `(t, x)` (`x` with the field laws'
@@ -389,14 +398,13 @@ pub(super) fn sample(
     plant: &Plant,
     net: &ReducedNetwork,
     controls: &[MachineControl],
-    law_states: &[std::ops::Range<usize>],
+    law_states: &LawStates,
     due: &[(usize, SampleKind)],
     t: f64,
     x: &[f64],
     held: &mut [Held],
 ) -> Result<(), SimError> {
     let el = plant.electrical(net, x);
-    let z = &x[plant.n_states()..];
     for &(i, kind) in due {
         let meas = plant.measurement(t, x, &el, i);
         match (kind, &controls[i].field, &controls[i].turbine) {
@@ -408,7 +416,7 @@ pub(super) fn sample(
                 },
                 _,
             ) => {
-                let v = controller.field_voltage(&meas, &z[law_states[i].clone()]);
+                let v = controller.field_voltage(&meas, law_states.of_machine(x, i));
                 if v.is_nan() {
                     return Err(SimError::NonFinite {
                         t,

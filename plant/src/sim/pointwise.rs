@@ -3,7 +3,7 @@
 use std::cell::{Cell, RefCell};
 
 use super::schedule::SampleKind;
-use super::segment::{Held, Segment, SyncMonitor, Workspace, law_state_ranges};
+use super::segment::{Held, LawStates, Segment, SyncMonitor, Workspace};
 use super::{initialize_law_states, sample};
 use crate::control::MachineControl;
 use crate::error::SimError;
@@ -75,11 +75,10 @@ pub fn closed_loop_derivative(
         .flat_map(|i| [(i, SampleKind::Field), (i, SampleKind::Valve)])
         .collect();
     // A law's own states at their initial values at (t, x).
-    let law_states = law_state_ranges(controls);
-    let n_law = law_states.last().map_or(0, |r| r.end);
+    let law_states = LawStates::of(plant, controls);
     let mut xz = x.to_vec();
-    xz.resize(x.len() + n_law, 0.0);
-    initialize_law_states(plant, net, controls, &law_states, t, &mut xz);
+    xz.resize(x.len() + law_states.len(), 0.0);
+    initialize_law_states(plant, net, controls, &law_states, t, &mut xz)?;
     sample(plant, net, controls, &law_states, &all, t, &xz, &mut held)?;
     let mut sync = SyncMonitor {
         threshold: f64::INFINITY,
@@ -105,7 +104,7 @@ pub fn closed_loop_derivative(
         summary: None,
         record_interval: 0.0,
         valve_overshoot: false,
-        ws: RefCell::new(Workspace::new(plant, net, n_law)),
+        ws: RefCell::new(Workspace::new(plant, net, &law_states)),
     };
     let mut ws = seg.ws.borrow_mut();
     let mut dxz = vec![0.0; xz.len()];

@@ -168,8 +168,8 @@ pub(crate) struct Workspace {
 }
 
 impl Workspace {
-    /// For `plant` on `net`, with `n_law_states` states of the field laws after the plant's.
-    pub fn new(plant: &Plant, net: &ReducedNetwork, n_law_states: usize) -> Self {
+    /// For `plant` on `net`, with the field laws' own states `law_states` after the plant's.
+    pub fn new(plant: &Plant, net: &ReducedNetwork, law_states: &LawStates) -> Self {
         let n = plant.n_machines();
         let held = MachineDrive {
             e_f: 0.0,
@@ -182,7 +182,7 @@ impl Workspace {
             drives: vec![held; n],
             inputs: vec![Inputs::default(); n],
             motion: vec![ValveMotion::default(); n],
-            row_dx: vec![0.0; plant.n_states() + n_law_states],
+            row_dx: vec![0.0; plant.n_states() + law_states.len()],
             gamma: vec![0.0; n],
             samples: vec![MachineSample::default(); n],
             flags: vec![LimitFlags::default(); n],
@@ -196,9 +196,8 @@ pub(crate) struct Segment<'a> {
     pub plant: &'a Plant,
     pub net: &'a ReducedNetwork,
     pub controls: &'a [MachineControl],
-    /// Where each machine's field-law states sit among the laws' states, which follow the
-    /// plant's in the integrated vector ([`law_state_ranges`]).
-    pub law_states: &'a [Range<usize>],
+    /// Where the field laws' own states sit in the integrated vector.
+    pub law_states: &'a LawStates,
     pub held: &'a [Held],
     pub op: &'a OperatingPoint,
     pub d: Vec<f64>,
@@ -220,21 +219,50 @@ pub(crate) struct Segment<'a> {
     pub ws: RefCell<Workspace>,
 }
 
-/// Where each machine's field-law states sit among all the laws' states: machine after
-/// machine, an empty range for a static law or no law.
-pub(crate) fn law_state_ranges(controls: &[MachineControl]) -> Vec<Range<usize>> {
-    let mut start = 0;
-    controls
-        .iter()
-        .map(|c| {
-            let n = match &c.field {
-                FieldInput::Law { controller, .. } => controller.n_states(),
-                _ => 0,
-            };
-            start += n;
-            start - n..start
-        })
-        .collect()
+/// Where the field laws' own states sit in the integrated vector: after the plant's
+/// `offset` states, machine after machine (an empty range for a static law or no law).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct LawStates {
+    /// The plant's number of states.
+    pub offset: usize,
+    /// Machine `i`'s states among the laws' (from 0).
+    pub ranges: Vec<Range<usize>>,
+}
+
+impl LawStates {
+    pub fn of(plant: &Plant, controls: &[MachineControl]) -> Self {
+        let mut start = 0;
+        let ranges = controls
+            .iter()
+            .map(|c| {
+                let n = match &c.field {
+                    FieldInput::Law { controller, .. } => controller.n_states(),
+                    _ => 0,
+                };
+                start += n;
+                start - n..start
+            })
+            .collect();
+        Self {
+            offset: plant.n_states(),
+            ranges,
+        }
+    }
+
+    /// The number of the laws' states.
+    pub fn len(&self) -> usize {
+        self.ranges.last().map_or(0, |r| r.end)
+    }
+
+    /// The laws' states of the integrated vector `x`.
+    pub fn all<'x>(&self, x: &'x [f64]) -> &'x [f64] {
+        &x[self.offset..]
+    }
+
+    /// Machine `i`'s law states in the integrated vector `x`.
+    pub fn of_machine<'x>(&self, x: &'x [f64], i: usize) -> &'x [f64] {
+        &self.all(x)[self.ranges[i].clone()]
+    }
 }
 
 impl Segment<'_> {
@@ -248,7 +276,7 @@ impl Segment<'_> {
                 controller,
                 evaluation,
             } => {
-                let r = self.law_states[i].clone();
+                let r = self.law_states.ranges[i].clone();
                 if !r.is_empty() {
                     controller.state_derivatives(m, &z[r.clone()], &mut dz[r.clone()]);
                 }
@@ -290,9 +318,10 @@ impl Segment<'_> {
         self.plant.load_sources(x, network);
         loaded_electrical_into(self.net, self.plant.stator(), network, el);
         // The field laws' own states follow the plant's.
-        let n_plant = self.plant.n_states();
-        let z = &x[n_plant..];
-        let (dx, dz) = dx.split_at_mut(n_plant);
+        let z = self.law_states.all(x);
+        let (dx, dz) = dx.split_at_mut(self.law_states.offset);
+        // A law writes only its own states' derivatives: clear the rest of the solver's stage.
+        dz.fill(0.0);
         for (i, machine) in self.plant.machines().iter().enumerate() {
             if let Generator::Standard(g) = &self.plant.generators()[i] {
                 let u = self.standard_into(i, g, t, x, el, dx, dz);
@@ -357,7 +386,7 @@ impl Segment<'_> {
             self.flag(t, machine, q);
         }
         if let Some(k) = dz.iter().position(|v| !v.is_finite())
-            && let Some(machine) = self.law_states.iter().position(|r| r.contains(&k))
+            && let Some(machine) = self.law_states.ranges.iter().position(|r| r.contains(&k))
         {
             self.flag(t, machine, self.law_state_quantity(machine, k));
         }
@@ -434,7 +463,7 @@ impl Segment<'_> {
         let name = match &self.controls[machine].field {
             FieldInput::Law { controller, .. } => controller
                 .state_names()
-                .get(k - self.law_states[machine].start)
+                .get(k - self.law_states.ranges[machine].start)
                 .copied(),
             _ => None,
         };
@@ -446,7 +475,6 @@ impl Segment<'_> {
     /// or a law's after the field limits, the law's own states' derivatives into `dz`), the
     /// torque (its governor's or held), then each slot's derivatives; the slots the run does
     /// not use stay frozen.
-    #[allow(clippy::too_many_arguments)]
     fn standard_into(
         &self,
         i: usize,
@@ -502,7 +530,7 @@ impl Segment<'_> {
                 (e_fd, e_fd, ex.at_limit(x_e, &v))
             }
             _ => {
-                let z = &x[self.plant.n_states()..];
+                let z = self.law_states.all(x);
                 let command = self.field_command(i, &self.plant.measurement(t, x, el, i), z, dz);
                 let (e_fd, clipped) = match control.field {
                     FieldInput::Law { .. } => self.plant.machines()[i].field_limits.apply(command),

@@ -71,6 +71,12 @@ impl Loader<'_> {
                     "the voltage loop moves the excitation law's angle reference; this scenario's loop is the steam valve",
                 ));
             }
+            if !s.run.contains(&ControllerKind::Derived) {
+                return Err(self.invalid(
+                    "controller.voltage_loop",
+                    "the voltage loop moves the derived law's angle reference; `controller.run` has no \"derived\"",
+                ));
+            }
             let time_constant =
                 self.positive("controller.voltage_loop.time_constant".into(), v.time_constant)?;
             let range_deg = v.range_deg.unwrap_or(DEFAULT_VOLTAGE_LOOP_RANGE_DEG);
