@@ -56,7 +56,7 @@ fn ieee39_law_designed_on_one_axis_loses_on_genrou() {
         verdicts("ieee39_detailed.toml"),
         pairs(&[
             ("standard", "held, settled"),
-            ("derived", "lost 34_1 4.925s"),
+            ("derived", "lost 34_1 4.928s"),
             ("open_loop", "lost 33_1 1.350s"),
         ])
     );

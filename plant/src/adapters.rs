@@ -41,6 +41,7 @@ pub struct ExcitationAdapter {
     t_d0: f64,
     k_c: f64,
     own_susceptance: Option<f64>,
+    governor_p_m0: Option<f64>,
 }
 
 impl ExcitationAdapter {
@@ -53,6 +54,24 @@ impl ExcitationAdapter {
             t_d0: machine.t_d0,
             k_c: machine.k_c,
             own_susceptance: None,
+            governor_p_m0: None,
+        }
+    }
+
+    /// Follows the machine's governor (`docs/theory.md` §8): the power reference `P_m0` of
+    /// (33) becomes `P_ref = P_m0 + (P_m − P_m,gov0)`, with the measured mechanical power
+    /// `P_m` and its steady value `p_m_gov0`, in the law's `x_3 = P_e − P_ref` and in (62).
+    /// Without it a law that holds `P_e = P_m0` fights the governor's droop.
+    pub fn following_governor(mut self, p_m_gov0: f64) -> Self {
+        self.governor_p_m0 = Some(p_m_gov0);
+        self
+    }
+
+    /// The power reference: `P_m0`, or with a governor followed `P_m0 + (P_m − P_m,gov0)`.
+    fn p_ref(&self, m: &LocalMeasurement) -> f64 {
+        match self.governor_p_m0 {
+            Some(p0) if m.p_m.is_finite() => self.p_m0 + (m.p_m - p0),
+            _ => self.p_m0,
         }
     }
 
@@ -69,15 +88,15 @@ impl ExcitationAdapter {
             .map_or(0.0, |b| own_speed_term(self.t_d0, b, m.e_q_prime, m.omega))
     }
 
-    /// `x = [δ − δ0, ω, P_e − P_m0]`.
+    /// `x = [δ − δ0, ω, P_e − P_ref]` (`P_ref = P_m0` unless the governor is followed).
     pub fn deviation(&self, m: &LocalMeasurement) -> [f64; 3] {
-        [m.delta - self.delta0, m.omega, m.p_e - self.p_m0]
+        [m.delta - self.delta0, m.omega, m.p_e - self.p_ref(m)]
     }
 
     /// `u_f` of (62) for a given `v_f`.
     pub fn u_f(&self, m: &LocalMeasurement, v_f: f64) -> f64 {
         let numerator =
-            v_f + self.p_m0 + self.x_d_minus_x_d_prime * m.i_q * m.i_d + self.t_d0 * m.q_e * m.omega;
+            v_f + self.p_ref(m) + self.x_d_minus_x_d_prime * m.i_q * m.i_d + self.t_d0 * m.q_e * m.omega;
         let denominator = self.k_c * m.i_q;
         if denominator.abs() < I_Q_FLOOR {
             if numerator == 0.0 {
@@ -340,6 +359,61 @@ mod tests {
         t.state_derivatives(&at(0.5), &[-0.3], &mut dz);
         assert!(dz[0].abs() < 1e-12, "{dz:?}");
         assert_eq!(t.field_voltage(&at(0.5), &[0.0]), 0.5 + 0.3);
+    }
+
+    /// Following the governor moves the power reference by the governor's change of `P_m`, in
+    /// the law's `x_3` and in (62) alike; a measurement without `P_m` (NaN) keeps `P_m0`.
+    #[test]
+    fn an_adapter_that_follows_the_governor_moves_its_power_reference_with_it() {
+        let machine = MachineData {
+            name: "m".into(),
+            bus: crate::BusId(0),
+            x_d: 1.8,
+            x_d_prime: 0.3,
+            x_t: 0.0,
+            r_a: 0.0,
+            x_ad: None,
+            t_d0: 5.0,
+            h: 4.0,
+            d: 2.0,
+            t_m: 0.3,
+            t_e: 0.1,
+            r: 0.05,
+            k_m: 1.0,
+            k_e: 1.0,
+            k_c: 1.0,
+            saturation: None,
+            field_limits: crate::FieldLimits::default(),
+            valve_limits: crate::ValveLimits::default(),
+        };
+        let op = MachineOperatingPoint {
+            delta0: 0.5,
+            e_q_prime0: 1.1,
+            e_q0: 1.6,
+            e_f0: 1.6,
+            p_m0: 0.9,
+            p_e0: 0.9,
+            q_e0: 0.2,
+            i_d0: 0.3,
+            i_q0: 0.9,
+            v_t0: 1.05,
+            x_e0: 0.9,
+            p_c0: 0.9,
+            v_ref: None,
+            p_ref: None,
+        };
+        let plain = ExcitationAdapter::new(linear_excitation_law([0.0, 0.0, -1.0]), &machine, &op);
+        let following = ExcitationAdapter::new(linear_excitation_law([0.0, 0.0, -1.0]), &machine, &op)
+            .following_governor(0.8);
+        let mut m = at(1.05);
+        m.p_m = 0.85;
+        assert_eq!(plain.deviation(&m)[2], 1.0 - 0.9);
+        assert!((following.deviation(&m)[2] - (1.0 - 0.95)).abs() < 1e-15);
+        // v_f = −x_3, and (62)'s numerator holds P_ref: u_f moves by the reference twice.
+        let du = following.u_f(&m, following.v_f(&m)) - plain.u_f(&m, plain.v_f(&m));
+        assert!((du - 2.0 * 0.05 / (machine.k_c * m.i_q)).abs() < 1e-12, "{du}");
+        m.p_m = f64::NAN;
+        assert_eq!(following.deviation(&m), plain.deviation(&m));
     }
 
     /// An offset law forwards its inner law's states.

@@ -23,7 +23,9 @@ pub struct LocalMeasurement {
     pub i_d: f64,
     /// `I_q` (p.u.), (11).
     pub i_q: f64,
-    /// `P_m` (p.u.); NaN on a library machine (a law there drives the field only).
+    /// `P_m` (p.u.): the paper's turbine state; on a library machine its governor's output
+    /// (the shaft's mechanical power, `P_m0` when the run holds it), which the simulation
+    /// fills in ([`LocalMeasurement::design_view`] alone leaves it NaN).
     pub p_m: f64,
     /// `X_e` (p.u.), valve opening; NaN on a library machine.
     pub x_e: f64,

@@ -182,7 +182,11 @@ pub fn derived_controls(
                             p_m0: m0.p_e,
                             ..op.machines[i]
                         };
-                        let adapter = adapter(&design_point, law);
+                        // The power reference follows the governor the derived run keeps.
+                        let adapter = match g.governor() {
+                            Some(_) => adapter(&design_point, law).following_governor(op.machines[i].p_m0),
+                            None => adapter(&design_point, law),
+                        };
                         let offset = op.machines[i].e_f0 - adapter.field_voltage(&m0, &[]);
                         MachineControl {
                             field: FieldInput::Law {

@@ -23,9 +23,11 @@ use schedule::{SampleKind, boundaries};
 use segment::{Held, LawStates, Segment, SyncMonitor, Workspace, inertia_weighted_mean};
 
 use super::control::{Evaluation, FieldInput, MachineControl, TurbineInput};
+use super::electrical::Electrical;
 use super::error::{Quantity, SimError};
 use super::generator::Generator;
 use super::init::OperatingPoint;
+use super::measurement::LocalMeasurement;
 use super::model::Plant;
 use super::network::{ReducedNetwork, Topology};
 use super::scenario::{EventAction, Scenario};
@@ -160,6 +162,12 @@ pub fn simulate_from(
     let mut t = scenario.t_start;
     // The field laws' own states follow the plant's, from their initial values at t_start.
     let law_states = LawStates::of(plant, controls);
+    let run_controls = RunControls {
+        plant,
+        op,
+        controls,
+        law_states: &law_states,
+    };
     let mut x = x0.to_vec();
     x.resize(plant.n_states() + law_states.len(), 0.0);
     let mut held: Vec<Held> = op
@@ -175,8 +183,8 @@ pub fn simulate_from(
         .collect();
     {
         let net = network(plant, scenario, &mut cache, &topology, t)?;
-        initialize_law_states(plant, net, controls, &law_states, t, &mut x)?;
-        sample(plant, net, controls, &law_states, &all_samples, t, &x, &mut held)?;
+        run_controls.initialize_law_states(net, t, &mut x)?;
+        run_controls.sample(net, &all_samples, t, &x, &mut held)?;
     }
     // Without an infinite bus the angles are judged relative to the centre of inertia.
     let coi_weights: Option<Vec<f64>> = plant
@@ -296,7 +304,7 @@ pub fn simulate_from(
         }
         if !b.samples.is_empty() {
             let net = network(plant, scenario, &mut cache, &topology, t)?;
-            sample(plant, net, controls, &law_states, &b.samples, t, &x, &mut held)?;
+            run_controls.sample(net, &b.samples, t, &x, &mut held)?;
         }
     }
     if trace.is_some() || summary.is_some() {
@@ -359,95 +367,115 @@ fn network<'c>(
     Ok(&cache[topology])
 }
 
-/// The field laws' own states at `(t, x)` into their places in `x` (after the plant's); a
-/// law that starts a state at a non-finite value is a [`SimError::NonFiniteInput`] naming it.
-pub(super) fn initialize_law_states(
-    plant: &Plant,
-    net: &ReducedNetwork,
-    controls: &[MachineControl],
-    law_states: &LawStates,
-    t: f64,
-    x: &mut [f64],
-) -> Result<(), SimError> {
-    if law_states.len() == 0 {
-        return Ok(());
-    }
-    let el = plant.electrical(net, x);
-    let n_plant = law_states.offset;
-    for (i, r) in law_states.ranges.iter().enumerate() {
-        if let (false, FieldInput::Law { controller, .. }) = (r.is_empty(), &controls[i].field) {
-            let meas = plant.measurement(t, x, &el, i);
-            let z = &mut x[n_plant + r.start..n_plant + r.end];
-            controller.initial_states(&meas, z);
-            if let Some(k) = z.iter().position(|v| !v.is_finite()) {
-                let name = controller.state_names().get(k).copied().unwrap_or("?");
-                return Err(SimError::NonFiniteInput {
-                    what: format!("initial value of the field law's state `{name}` of machine #{i}"),
-                    value: z[k],
-                });
-            }
-        }
-    }
-    Ok(())
+/// A run's controls with what evaluating them outside a segment takes: the plant, its
+/// operating point, and where the field laws' own states sit.
+pub(super) struct RunControls<'a> {
+    pub plant: &'a Plant,
+    pub op: &'a OperatingPoint,
+    pub controls: &'a [MachineControl],
+    pub law_states: &'a LawStates,
 }
 
-/// Refreshes the zero-order holds listed in `due` at `(t, x)` (`x` with the field laws'
-/// states after the plant's, at `law_states`).
-#[allow(clippy::too_many_arguments)]
-pub(super) fn sample(
-    plant: &Plant,
-    net: &ReducedNetwork,
-    controls: &[MachineControl],
-    law_states: &LawStates,
-    due: &[(usize, SampleKind)],
-    t: f64,
-    x: &[f64],
-    held: &mut [Held],
-) -> Result<(), SimError> {
-    let el = plant.electrical(net, x);
-    for &(i, kind) in due {
-        let meas = plant.measurement(t, x, &el, i);
-        match (kind, &controls[i].field, &controls[i].turbine) {
-            (
-                SampleKind::Field,
-                FieldInput::Law {
-                    controller,
-                    evaluation: Evaluation::Sampled { .. },
-                },
-                _,
-            ) => {
-                let v = controller.field_voltage(&meas, law_states.of_machine(x, i));
-                if v.is_nan() {
-                    return Err(SimError::NonFinite {
-                        t,
-                        machine: i,
-                        quantity: Quantity::FieldCommand,
-                    });
-                }
-                held[i].e_f_command = v;
-            }
-            (
-                SampleKind::Valve,
-                _,
-                TurbineInput::Governor {
-                    controller,
-                    evaluation: Evaluation::Sampled { .. },
-                },
-            ) => {
-                let v = controller.valve_command(&meas);
-                if v.is_nan() {
-                    return Err(SimError::NonFinite {
-                        t,
-                        machine: i,
-                        quantity: Quantity::ValveCommand,
-                    });
-                }
-                held[i].p_c_command = v;
-            }
-            _ => {}
-        }
+impl RunControls<'_> {
+    /// What machine `i`'s controller measures at `(t, x)`: on a library generator with the
+    /// mechanical power its governor gives (held at `P_m0` when the run holds its torque), as
+    /// the segment's evaluation gives it.
+    fn measurement(&self, t: f64, x: &[f64], el: &[Electrical], i: usize) -> LocalMeasurement {
+        let m = self.plant.measurement(t, x, el, i);
+        let Generator::Standard(g) = &self.plant.generators()[i] else {
+            return m;
+        };
+        let span = self.plant.span(i);
+        let o = g.offsets();
+        let x_g = &x[span.start + o.governor..span.start + o.end];
+        let op = &self.op.machines[i];
+        let v = segment::slot_vars(self.plant, i, t, x, &el[i], op, 0.0);
+        let own_turbine = matches!(self.controls[i].turbine, TurbineInput::Standard);
+        let (p_m, _) = segment::library_torque(g, own_turbine, x_g, &v, op.p_m0);
+        LocalMeasurement { p_m, ..m }
     }
-    Ok(())
+
+    /// The field laws' own states at `(t, x)` into their places in `x` (after the plant's); a
+    /// law that starts a state at a non-finite value is a [`SimError::NonFiniteInput`] naming
+    /// it.
+    pub fn initialize_law_states(&self, net: &ReducedNetwork, t: f64, x: &mut [f64]) -> Result<(), SimError> {
+        if self.law_states.len() == 0 {
+            return Ok(());
+        }
+        let el = self.plant.electrical(net, x);
+        let n_plant = self.law_states.offset;
+        for (i, r) in self.law_states.ranges.iter().enumerate() {
+            if let (false, FieldInput::Law { controller, .. }) = (r.is_empty(), &self.controls[i].field) {
+                let meas = self.measurement(t, x, &el, i);
+                let z = &mut x[n_plant + r.start..n_plant + r.end];
+                controller.initial_states(&meas, z);
+                if let Some(k) = z.iter().position(|v| !v.is_finite()) {
+                    let name = controller.state_names().get(k).copied().unwrap_or("?");
+                    return Err(SimError::NonFiniteInput {
+                        what: format!("initial value of the field law's state `{name}` of machine #{i}"),
+                        value: z[k],
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Refreshes the zero-order holds listed in `due` at `(t, x)` (`x` with the field laws'
+    /// states after the plant's).
+    pub fn sample(
+        &self,
+        net: &ReducedNetwork,
+        due: &[(usize, SampleKind)],
+        t: f64,
+        x: &[f64],
+        held: &mut [Held],
+    ) -> Result<(), SimError> {
+        let el = self.plant.electrical(net, x);
+        for &(i, kind) in due {
+            let meas = self.measurement(t, x, &el, i);
+            match (kind, &self.controls[i].field, &self.controls[i].turbine) {
+                (
+                    SampleKind::Field,
+                    FieldInput::Law {
+                        controller,
+                        evaluation: Evaluation::Sampled { .. },
+                    },
+                    _,
+                ) => {
+                    let v = controller.field_voltage(&meas, self.law_states.of_machine(x, i));
+                    if v.is_nan() {
+                        return Err(SimError::NonFinite {
+                            t,
+                            machine: i,
+                            quantity: Quantity::FieldCommand,
+                        });
+                    }
+                    held[i].e_f_command = v;
+                }
+                (
+                    SampleKind::Valve,
+                    _,
+                    TurbineInput::Governor {
+                        controller,
+                        evaluation: Evaluation::Sampled { .. },
+                    },
+                ) => {
+                    let v = controller.valve_command(&meas);
+                    if v.is_nan() {
+                        return Err(SimError::NonFinite {
+                            t,
+                            machine: i,
+                            quantity: Quantity::ValveCommand,
+                        });
+                    }
+                    held[i].p_c_command = v;
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
 }
 
 fn validate_controls(

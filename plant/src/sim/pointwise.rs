@@ -2,9 +2,9 @@
 
 use std::cell::{Cell, RefCell};
 
+use super::RunControls;
 use super::schedule::SampleKind;
 use super::segment::{Held, LawStates, Segment, SyncMonitor, Workspace};
-use super::{initialize_law_states, sample};
 use crate::control::MachineControl;
 use crate::error::SimError;
 use crate::init::OperatingPoint;
@@ -78,8 +78,14 @@ pub fn closed_loop_derivative(
     let law_states = LawStates::of(plant, controls);
     let mut xz = x.to_vec();
     xz.resize(x.len() + law_states.len(), 0.0);
-    initialize_law_states(plant, net, controls, &law_states, t, &mut xz)?;
-    sample(plant, net, controls, &law_states, &all, t, &xz, &mut held)?;
+    let run_controls = RunControls {
+        plant,
+        op,
+        controls,
+        law_states: &law_states,
+    };
+    run_controls.initialize_law_states(net, t, &mut xz)?;
+    run_controls.sample(net, &all, t, &xz, &mut held)?;
     let mut sync = SyncMonitor {
         threshold: f64::INFINITY,
         delta0: Vec::new(),

@@ -16,7 +16,7 @@ use crate::electrical::{
 };
 use crate::error::Quantity;
 use crate::generator::{Generator, Standard};
-use crate::init::OperatingPoint;
+use crate::init::{MachineOperatingPoint, OperatingPoint};
 use crate::measurement::LocalMeasurement;
 use crate::model::Plant;
 use crate::network::ReducedNetwork;
@@ -219,6 +219,53 @@ pub(crate) struct Segment<'a> {
     pub ws: RefCell<Workspace>,
 }
 
+/// What the slots of library generator `i` see at `(t, x)` from its electrical quantities `e`,
+/// its operating point's references and the disturbance `d`; the field current, the
+/// stabilizer's output, the field voltage and the torque are the caller's to fill in.
+pub(crate) fn slot_vars(
+    plant: &Plant,
+    i: usize,
+    t: f64,
+    x: &[f64],
+    e: &Electrical,
+    op: &MachineOperatingPoint,
+    d: f64,
+) -> Vars {
+    let span = plant.span(i);
+    Vars {
+        t,
+        omega0: plant.omega0(),
+        delta: x[span.delta],
+        omega: x[span.omega],
+        i_d: e.i_d,
+        i_q: e.i_q,
+        v_d: e.v_d,
+        v_q: e.v_q,
+        v_t: e.v_t,
+        p_e: e.p_e,
+        q_e: e.q_e,
+        v_ref: op.v_ref.unwrap_or(0.0),
+        p_ref: op.p_ref.unwrap_or(0.0),
+        d,
+        ..Vars::default()
+    }
+}
+
+/// A library generator's mechanical torque and whether a governor limit acts: its governor's
+/// output at its states `x_g` when the run uses it (`own_turbine`), `p_m0` held otherwise.
+pub(crate) fn library_torque(
+    g: &Standard,
+    own_turbine: bool,
+    x_g: &[f64],
+    v: &Vars,
+    p_m0: f64,
+) -> (f64, bool) {
+    match (g.governor(), own_turbine) {
+        (Some(gov), true) => (gov.output(x_g, v), gov.at_limit(x_g, v)),
+        _ => (p_m0, false),
+    }
+}
+
 /// Where the field laws' own states sit in the integrated vector: after the plant's
 /// `offset` states, machine after machine (an empty range for a static law or no law).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -324,7 +371,7 @@ impl Segment<'_> {
         dz.fill(0.0);
         for (i, machine) in self.plant.machines().iter().enumerate() {
             if let Generator::Standard(g) = &self.plant.generators()[i] {
-                let u = self.standard_into(i, g, t, x, el, dx, dz);
+                let u = self.standard_into(i, g, t, x, el, (&mut *dx, &mut *dz));
                 flags[i] = LimitFlags {
                     field: u.field_clipped,
                     valve_position: u.governor_limit,
@@ -482,31 +529,13 @@ impl Segment<'_> {
         t: f64,
         x: &[f64],
         el: &[Electrical],
-        dx: &mut [f64],
-        dz: &mut [f64],
+        (dx, dz): (&mut [f64], &mut [f64]),
     ) -> Inputs {
         let span = self.plant.span(i);
         let (xs, dxs) = (&x[span.range()], &mut dx[span.range()]);
         let o = g.offsets();
         let op = &self.op.machines[i];
-        let e = &el[i];
-        let mut v = Vars {
-            t,
-            omega0: self.plant.omega0(),
-            delta: x[span.delta],
-            omega: x[span.omega],
-            i_d: e.i_d,
-            i_q: e.i_q,
-            v_d: e.v_d,
-            v_q: e.v_q,
-            v_t: e.v_t,
-            p_e: e.p_e,
-            q_e: e.q_e,
-            v_ref: op.v_ref.unwrap_or(0.0),
-            p_ref: op.p_ref.unwrap_or(0.0),
-            d: self.d[i],
-            ..Vars::default()
-        };
+        let mut v = slot_vars(self.plant, i, t, x, &el[i], op, self.d[i]);
         let (x_m, x_e, x_s, x_g) = (
             &xs[..o.exciter],
             &xs[o.exciter..o.stabilizer],
@@ -515,12 +544,10 @@ impl Segment<'_> {
         );
         v.i_fd = g.machine().field_current(x_m, &v);
         let control = &self.controls[i];
-        // P_m first: a stabilizer on accelerating power (IEEEST MODE 4) reads it.
+        // P_m first: a stabilizer on accelerating power (IEEEST MODE 4) reads it, and a field
+        // law's power reference follows it.
         let own_turbine = matches!(control.turbine, TurbineInput::Standard);
-        let (p_m, governor_limit) = match (g.governor(), own_turbine) {
-            (Some(gov), true) => (gov.output(x_g, &v), gov.at_limit(x_g, &v)),
-            _ => (op.p_m0, false),
-        };
+        let (p_m, governor_limit) = library_torque(g, own_turbine, x_g, &v, op.p_m0);
         v.p_m = p_m;
         let own_field = matches!(control.field, FieldInput::Standard);
         let (e_fd, e_f_command, field_clipped) = match (g.exciter(), own_field) {
@@ -531,7 +558,11 @@ impl Segment<'_> {
             }
             _ => {
                 let z = self.law_states.all(x);
-                let command = self.field_command(i, &self.plant.measurement(t, x, el, i), z, dz);
+                let m = LocalMeasurement {
+                    p_m,
+                    ..self.plant.measurement(t, x, el, i)
+                };
+                let command = self.field_command(i, &m, z, dz);
                 let (e_fd, clipped) = match control.field {
                     FieldInput::Law { .. } => self.plant.machines()[i].field_limits.apply(command),
                     _ => (command, false),
