@@ -322,7 +322,7 @@ fn linearizes_the_electrical_power(cancel_own_speed: bool) {
     }
 }
 
-/// `Plant::voltage_angle_sensitivity`, the closed form of `∂V_t/∂δ` at constant `P_e`, against
+/// `Plant::voltage_angle_sensitivities`, the closed form of `∂V_t/∂δ` at constant `P_e`, against
 /// central differences of the plant's own (8)–(13) in `δ` and `E'_q`, at random states of
 /// the lossy plant: `dV/dδ|_P = V_δ − V_E P_δ / P_E`.
 #[test]
@@ -333,6 +333,7 @@ fn the_voltage_angle_sensitivity_matches_finite_differences() {
     let op = plant.initialize(&paper_case(1).unwrap().setpoints).unwrap();
     for _ in 0..20 {
         let x = random_state(&mut rng, &op, plant.n_machines());
+        let sensitivities = plant.voltage_angle_sensitivities(&net, &x);
         for i in 0..plant.n_machines() {
             let h = 1e-6;
             let at = |k: usize, dv: f64| {
@@ -347,7 +348,7 @@ fn the_voltage_angle_sensitivity_matches_finite_differences() {
             };
             let ((v_delta, p_delta), (v_e, p_e)) = (d(0), d(2));
             let fd = v_delta - v_e * p_delta / p_e;
-            let exact = plant.voltage_angle_sensitivity(&net, &x, i);
+            let exact = sensitivities[i];
             assert!(
                 (exact - fd).abs() <= 1e-7 * (1.0 + fd.abs()),
                 "machine {i}: closed form {exact}, finite differences {fd}"

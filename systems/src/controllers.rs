@@ -229,7 +229,7 @@ pub fn derived_controls(
 
 /// The voltage loop around the derived excitation law ([`VoltageTrim`], `docs/theory.md` §8):
 /// `ζ' = e / (T_V S)`, `δ_ref = δ0 + sat(ζ + e / S)` with `e = V_t − V_ref`, from each
-/// machine's own sensitivity `S = −∂V_t/∂δ|_{P_e}` ([`Plant::voltage_angle_sensitivity`]), so
+/// machine's own sensitivity `S = −∂V_t/∂δ|_{P_e}` ([`Plant::voltage_angle_sensitivities`]), so
 /// that every machine's loop has the time constant `T_V`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VoltageLoop {
@@ -267,13 +267,14 @@ pub fn with_voltage_loop(
         .reduce_intact()
         .map_err(|e| ControllerError::Network(e.to_string()))?;
     let el = plant.electrical(&net, &op.state);
+    let sensitivities = plant.voltage_angle_sensitivities(&net, &op.state);
     for (i, c) in controls.iter_mut().enumerate() {
         c.field = match std::mem::replace(&mut c.field, FieldInput::Constant) {
             FieldInput::Law {
                 controller,
                 evaluation,
             } => {
-                let sensitivity = -plant.voltage_angle_sensitivity(&net, &op.state, i);
+                let sensitivity = -sensitivities[i];
                 if !(sensitivity > 0.0 && sensitivity.is_finite()) {
                     return Err(ControllerError::VoltageLoopSensitivity {
                         machine: i,
