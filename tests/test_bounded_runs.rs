@@ -34,7 +34,7 @@ fn metrics_do_not_depend_on_what_the_trace_keeps() {
             assert!(coarse_run.result.trace.len() < full.result.trace.len() / 5);
             same_metrics(&coarse_run.metrics, &full.metrics);
             let mut small = case.clone();
-            small.options.max_trace_bytes = 200 * systems::plant::row_bytes(case.machines.len());
+            small.options.max_trace_bytes = 200 * systems::plant::row_bytes(case.machines.len(), 0);
             let small_run = run(&small, kind);
             assert!(
                 small_run.result.trace.len() <= 200,

@@ -438,6 +438,18 @@ fn a_field_law_s_own_states_are_integrated_with_the_plant() {
         )
         .unwrap();
         assert_eq!(run.final_state.len(), plant.n_states());
+        // The state itself is in the trace (and the CSV, `clock_1`), continuous either way.
+        let [clock] = &run.trace.law_states[..] else {
+            panic!("one law state in the trace: {:?}", run.trace.law_states);
+        };
+        assert_eq!((clock.machine, clock.name.as_str()), (0, "clock"));
+        for (&t, &z) in run.trace.t.iter().zip(&clock.values) {
+            assert!((z - (1.0 + 2.0 * t)).abs() < 1e-12, "{evaluation:?} at {t}: {z}");
+        }
+        let mut csv = Vec::new();
+        run.trace.write_csv(&mut csv).unwrap();
+        let csv = String::from_utf8(csv).unwrap();
+        assert!(csv.lines().next().unwrap().ends_with(",clock_1"), "{csv:.300}");
         let (t, cmd) = (&run.trace.t, &run.trace.machines[0].e_f_command);
         for (&t, &c) in t.iter().zip(cmd) {
             // Held at the last sample when sampled: z then was 1 + 2 (k·0.1). A sample

@@ -140,5 +140,6 @@ pub use sim::{
 pub use state::{MachineState, STATES_PER_MACHINE, StateVar, state_index};
 pub use summary::{MachineSummary, RunSummary, SettleEnvelope};
 pub use trace::{
-    COI_COLUMNS, CoiTrace, LimitFlags, MACHINE_COLUMNS, MachineSample, MachineTrace, Trace, row_bytes,
+    COI_COLUMNS, CoiTrace, LawStateTrace, LimitFlags, MACHINE_COLUMNS, MachineSample, MachineTrace, Trace,
+    row_bytes,
 };

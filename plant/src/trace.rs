@@ -137,6 +137,17 @@ pub struct MachineSample {
     pub limits: LimitFlags,
 }
 
+/// One state of a machine's field law (the voltage loop's `zeta`, docs/theory.md §8), one value
+/// per row of the trace. Its CSV column is `<name>_<machine>`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LawStateTrace {
+    /// The machine whose law it is (index).
+    pub machine: usize,
+    /// The state's name, as the law gives it (`FieldController::state_names`).
+    pub name: String,
+    pub values: Vec<f64>,
+}
+
 /// The centre of inertia of a run on a network without an infinite bus:
 /// `δ_COI = Σ H_i δ_i / Σ H_i`, `ω_COI = Σ H_i ω_i / Σ H_i`, one value per row of the trace.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -157,6 +168,9 @@ pub struct Trace {
     /// Present exactly when the network has no infinite bus: the angles are then judged
     /// relative to the centre of inertia, and the CSV carries `delta_coi_deg, omega_coi`.
     pub coi: Option<CoiTrace>,
+    /// The field laws' own states, machine after machine (none for static laws); in the CSV
+    /// after the centre of inertia.
+    pub law_states: Vec<LawStateTrace>,
     /// The most rows kept ([`Trace::bound`]); `usize::MAX` for no bound.
     pub row_limit: usize,
     /// The smallest spacing (s) of the rows recorded from now on: 0 until the trace is thinned
@@ -164,10 +178,10 @@ pub struct Trace {
     pub min_spacing: f64,
 }
 
-/// The memory of one row of a trace of `n` machines (bytes): the time, the seventeen columns
-/// of each machine, the centre of inertia.
-pub fn row_bytes(n: usize) -> usize {
-    8 + n * std::mem::size_of::<MachineSample>() + 16
+/// The memory of one row of a trace of `n` machines and `n_law_states` law states (bytes): the
+/// time, the seventeen columns of each machine, the centre of inertia, the law states.
+pub fn row_bytes(n: usize, n_law_states: usize) -> usize {
+    8 + n * std::mem::size_of::<MachineSample>() + 16 + 8 * n_law_states
 }
 
 impl Default for Trace {
@@ -182,6 +196,7 @@ impl Trace {
             t: Vec::new(),
             machines: vec![MachineTrace::default(); n_machines],
             coi: None,
+            law_states: Vec::new(),
             row_limit: usize::MAX,
             min_spacing: 0.0,
         }
@@ -232,6 +247,9 @@ impl Trace {
         if let Some(c) = &mut self.coi {
             thin(&mut c.delta_deg, &keep);
             thin(&mut c.omega, &keep);
+        }
+        for z in &mut self.law_states {
+            thin(&mut z.values, &keep);
         }
         self.min_spacing = (2.0 * self.min_spacing).max(2.0 * span / n as f64);
     }
@@ -328,7 +346,8 @@ impl Trace {
     }
 
     /// The CSV's header: `t`, each machine's [`MACHINE_COLUMNS`] suffixed by `suffixes`, then
-    /// [`COI_COLUMNS`] when the trace has a centre of inertia.
+    /// [`COI_COLUMNS`] when the trace has a centre of inertia, then each law state's
+    /// `<name>_<suffix of its machine>`.
     pub fn column_names(&self, suffixes: &[String]) -> Vec<String> {
         let mut names = vec!["t".to_string()];
         for i in suffixes {
@@ -336,6 +355,10 @@ impl Trace {
         }
         if self.coi.is_some() {
             names.extend(COI_COLUMNS.iter().map(|c| c.to_string()));
+        }
+        for z in &self.law_states {
+            let machine = suffixes.get(z.machine).map_or("?", String::as_str);
+            names.push(format!("{}_{machine}", z.name));
         }
         names
     }
@@ -361,6 +384,10 @@ impl Trace {
                     w.write_all(b",")?;
                     w.write_all(num.format(v).as_bytes())?;
                 }
+            }
+            for z in &self.law_states {
+                w.write_all(b",")?;
+                w.write_all(num.format(z.values[k]).as_bytes())?;
             }
             writeln!(w)?;
         }
@@ -404,5 +431,34 @@ mod tests {
         let row: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
         assert_eq!((row[17], row[34]), ("F-R-", "----"));
         assert_eq!(&sample.limits.code(), b"F-R-");
+    }
+
+    /// A law state's column comes after the centre of inertia's, named after the state and its
+    /// machine, and thinning keeps it row for row with the rest.
+    #[test]
+    fn law_states_are_columns_of_their_own_and_thinned_with_the_rows() {
+        let mut trace = Trace::new(2);
+        trace.law_states.push(LawStateTrace {
+            machine: 1,
+            name: "zeta".into(),
+            values: Vec::new(),
+        });
+        trace.row_limit = 4;
+        for k in 0..5 {
+            trace.push(f64::from(k), &[MachineSample::default(); 2]);
+            trace.law_states[0].values.push(10.0 * f64::from(k));
+            trace.bound();
+        }
+        let names = trace.column_names(&trace.column_suffixes(&["a", "b"]).unwrap());
+        assert_eq!(names.last().unwrap(), "zeta_b");
+        assert_eq!(names.len(), 1 + 2 * MACHINE_COLUMNS.len() + 1);
+        // Five rows over a limit of four: every other row dropped, the last kept.
+        assert_eq!(trace.t, [0.0, 2.0, 4.0]);
+        assert_eq!(trace.law_states[0].values, [0.0, 20.0, 40.0]);
+        let mut csv = Vec::new();
+        trace.write_csv_with_names(&mut csv, &["a", "b"]).unwrap();
+        let text = String::from_utf8(csv).unwrap();
+        let last: Vec<&str> = text.lines().last().unwrap().split(',').collect();
+        assert_eq!((last[0], *last.last().unwrap()), ("4.0", "40.0"));
     }
 }

@@ -255,8 +255,9 @@ class Simulation:
 
     Attributes:
         traces: dict ``(reading, controller) -> DataFrame`` indexed by ``t``, its columns named
-            as the CSV's (``delta_deg_30_1``, ..., ``limits_30_1``, ``delta_coi_deg``); every
-            float is the one the CSV holds.
+            as the CSV's (``delta_deg_30_1``, ..., ``limits_30_1``, ``delta_coi_deg``, then the
+            field laws' own states such as the voltage loop's ``zeta_30_1``); every float is the
+            one the CSV holds.
         runs: DataFrame, one row per run: ``reading, controller, label, verdict, stable,
             settled, settling_time_s, t_final_s, wall_time_s, accuracy_warning``.
         metrics: DataFrame, one row per run and machine: ``reading, controller, machine,

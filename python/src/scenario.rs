@@ -162,6 +162,9 @@ impl Scenario {
                 data.append(PyBytes::new(py, &le_bytes(&coi.delta_deg)))?;
                 data.append(PyBytes::new(py, &le_bytes(&coi.omega)))?;
             }
+            for z in &trace.law_states {
+                data.append(PyBytes::new(py, &le_bytes(&z.values)))?;
+            }
             let run = PyDict::new(py);
             run.set_item("reading", d.run.reading.name())?;
             run.set_item("controller", d.run.controller.name())?;

@@ -193,7 +193,8 @@ pub fn simulate_from(
     let mut delta0: Vec<f64> = op.machines.iter().map(|m| m.delta0).collect();
     let mut trace = options.record_trace.then(|| {
         let mut tr = Trace::new(n);
-        tr.row_limit = options.trace_rows(n);
+        tr.row_limit = options.trace_rows(n, law_states.len());
+        tr.law_states = law_states.trace_columns(controls);
         tr
     });
     // The metrics measure deviations from δ0 (without an infinite bus: δ0 − δ_COI0, degrees).

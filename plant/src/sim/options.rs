@@ -80,10 +80,10 @@ pub const SYNC_LOSS_THRESHOLD_MAX_DEG: f64 = 360.0;
 pub const MAX_STEPS_PER_SEGMENT_MAX: u32 = 100_000_000;
 
 impl SimOptions {
-    /// The most rows a trace of `n` machines may hold within [`SimOptions::max_trace_bytes`]
-    /// (at least 64).
-    pub fn trace_rows(&self, n: usize) -> usize {
-        (self.max_trace_bytes / crate::trace::row_bytes(n)).max(64)
+    /// The most rows a trace of `n` machines and `n_law_states` law states may hold within
+    /// [`SimOptions::max_trace_bytes`] (at least 64).
+    pub fn trace_rows(&self, n: usize, n_law_states: usize) -> usize {
+        (self.max_trace_bytes / crate::trace::row_bytes(n, n_law_states)).max(64)
     }
 
     /// Checks every setting against its range (see the constants above); an error names the

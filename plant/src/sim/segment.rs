@@ -22,7 +22,7 @@ use crate::model::Plant;
 use crate::network::ReducedNetwork;
 use crate::state::{MachineState, StateVar};
 use crate::summary::{MachinePoint, RunSummary};
-use crate::trace::{LimitFlags, MachineSample, Trace};
+use crate::trace::{LawStateTrace, LimitFlags, MachineSample, Trace};
 
 /// Commands held by zero-order holds between samples (before limits).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -310,6 +310,31 @@ impl LawStates {
     pub fn of_machine<'x>(&self, x: &'x [f64], i: usize) -> &'x [f64] {
         &self.all(x)[self.ranges[i].clone()]
     }
+
+    /// The name of machine `i`'s `k`-th law state, as its law gives it (`None` where the law
+    /// names fewer states than it has).
+    pub fn name(controls: &[MachineControl], i: usize, k: usize) -> Option<&'static str> {
+        match &controls[i].field {
+            FieldInput::Law { controller, .. } => controller.state_names().get(k).copied(),
+            _ => None,
+        }
+    }
+
+    /// The trace's columns of the law states, empty, in the integrated vector's order; a state
+    /// its law does not name is `state<k>`.
+    pub fn trace_columns(&self, controls: &[MachineControl]) -> Vec<LawStateTrace> {
+        self.ranges
+            .iter()
+            .enumerate()
+            .flat_map(|(i, r)| {
+                (0..r.len()).map(move |k| LawStateTrace {
+                    machine: i,
+                    name: Self::name(controls, i, k).map_or_else(|| format!("state{k}"), str::to_string),
+                    values: Vec::new(),
+                })
+            })
+            .collect()
+    }
 }
 
 impl Segment<'_> {
@@ -507,14 +532,8 @@ impl Segment<'_> {
 
     /// The name of the field law's state `k` (among all the laws' states) of `machine`.
     fn law_state_quantity(&self, machine: usize, k: usize) -> Quantity {
-        let name = match &self.controls[machine].field {
-            FieldInput::Law { controller, .. } => controller
-                .state_names()
-                .get(k - self.law_states.ranges[machine].start)
-                .copied(),
-            _ => None,
-        };
-        Quantity::LawState(name.unwrap_or("?"))
+        let local = k - self.law_states.ranges[machine].start;
+        Quantity::LawState(LawStates::name(self.controls, machine, local).unwrap_or("?"))
     }
 
     /// A library generator's slots at `(t, x)` into its part of `dx`: the [`Vars`] from the
@@ -667,6 +686,9 @@ impl Segment<'_> {
             if let (Some(c), Some((delta, omega))) = (trace.coi.as_mut(), coi) {
                 c.delta_deg.push(delta.to_degrees());
                 c.omega.push(omega);
+            }
+            for (column, &z) in trace.law_states.iter_mut().zip(self.law_states.all(x)) {
+                column.values.push(z);
             }
             trace.bound();
         }
