@@ -356,3 +356,50 @@ fn the_voltage_angle_sensitivity_matches_finite_differences() {
         }
     }
 }
+
+/// The plant keeps its last few Kron reductions: a cached network is exactly the one a fresh
+/// reduction gives, also after other topologies have pushed it out of the cache and it is
+/// reduced again; plants compare equal whatever they have cached.
+#[test]
+fn a_cached_reduction_is_the_reduction() {
+    use systems::plant::network::{BusId, Fault, FaultId, reduce};
+    let (plant, _) = lossy_plant();
+    let buses = plant.network().buses();
+    let faults: Vec<Fault> = (0..buses.len())
+        .filter(|&k| matches!(buses[k].kind, systems::plant::BusKind::Transfer))
+        .map(|k| Fault::at_bus(BusId(k)))
+        .collect();
+    // Every fault on its own and every line open on its own, each with the whole fault table
+    // and (where no fault is on) without one, and the first fault of tables of one fault each:
+    // more keys than the cache holds.
+    let mut keys: Vec<(Topology, &[Fault])> = vec![(Topology::intact(), &[]), (Topology::intact(), &faults)];
+    for k in 0..faults.len() {
+        let mut t = Topology::intact();
+        t.fault_on(FaultId(k));
+        keys.push((t, &faults));
+        // The same topology (fault 0 on) means another network with another fault table.
+        let mut first = Topology::intact();
+        first.fault_on(FaultId(0));
+        keys.push((first, &faults[k..=k]));
+    }
+    for l in 0..plant.network().lines().len() {
+        let mut t = Topology::intact();
+        t.open(systems::plant::network::LineId(l));
+        keys.push((t.clone(), &faults));
+        keys.push((t, &[]));
+    }
+    assert!(keys.len() > 8, "{} keys", keys.len());
+    let untouched = plant.clone();
+    for round in 0..2 {
+        for (t, table) in &keys {
+            let fresh = reduce(plant.network(), plant.attachments(), t, table).unwrap();
+            assert_eq!(plant.reduce(t, table).unwrap(), fresh, "round {round}, {t:?}");
+            assert_eq!(
+                plant.reduce(t, table).unwrap(),
+                fresh,
+                "round {round}, {t:?} cached"
+            );
+        }
+    }
+    assert_eq!(plant, untouched);
+}

@@ -29,6 +29,67 @@ impl StateSpan {
     }
 }
 
+/// The Kron reductions a plant has made, the most recently used first, at most
+/// [`Reductions::CAPACITY`]: a run reduces the network of each topology it meets, and a CCT
+/// search or a screening meets the same few topologies run after run (on NPCC the reductions
+/// were a fifth of a screening's time). A cached network is the very one a fresh reduction
+/// gives. Not part of the plant's identity: plants compare equal whatever they have cached.
+#[derive(Default)]
+struct Reductions(std::sync::Mutex<Vec<(Topology, Vec<Fault>, ReducedNetwork)>>);
+
+impl Reductions {
+    /// A fault-on, a post-fault and the prefault topology with and without the fault table,
+    /// for each of two contingencies in flight.
+    const CAPACITY: usize = 8;
+
+    fn entries(&self) -> std::sync::MutexGuard<'_, Vec<(Topology, Vec<Fault>, ReducedNetwork)>> {
+        // A panic elsewhere while the lock was held leaves a consistent list (every entry is
+        // complete): keep using it.
+        self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    fn get(&self, topology: &Topology, faults: &[Fault]) -> Option<ReducedNetwork> {
+        let mut entries = self.entries();
+        let k = entries
+            .iter()
+            .position(|(t, f, _)| t == topology && f == faults)?;
+        let entry = entries.remove(k);
+        let net = entry.2.clone();
+        entries.insert(0, entry);
+        Some(net)
+    }
+
+    fn insert(&self, topology: &Topology, faults: &[Fault], net: &ReducedNetwork) {
+        let mut entries = self.entries();
+        if !entries.iter().any(|(t, f, _)| t == topology && f == faults) {
+            entries.insert(0, (topology.clone(), faults.to_vec(), net.clone()));
+            entries.truncate(Self::CAPACITY);
+        }
+    }
+
+    fn clear(&self) {
+        self.entries().clear();
+    }
+}
+
+impl Clone for Reductions {
+    fn clone(&self) -> Self {
+        Self(std::sync::Mutex::new(self.entries().clone()))
+    }
+}
+
+impl PartialEq for Reductions {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for Reductions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Reductions({} cached)", self.entries().len())
+    }
+}
+
 /// A validated multimachine plant.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plant {
@@ -47,6 +108,7 @@ pub struct Plant {
     n_states: usize,
     /// Every generator is the paper's: the state vector is `[δ, ω, E'_q, P_m, X_e]` per machine.
     all_paper: bool,
+    reductions: Reductions,
 }
 
 impl Plant {
@@ -99,6 +161,7 @@ impl Plant {
             generators,
             spans,
             all_paper: true,
+            reductions: Reductions::default(),
         })
     }
 
@@ -139,6 +202,7 @@ impl Plant {
                             problem: format!("stator impedance r_a + j x = {r_a} + j {x} is not physical"),
                         });
                     }
+                    self.reductions.clear();
                     self.attachments[i] = MachineAttachment {
                         bus: m.bus,
                         r: r_a,
@@ -296,9 +360,15 @@ impl Plant {
         (d / h, w / h)
     }
 
-    /// Kron-reduced network for a topology; `faults` is the scenario's fault table.
+    /// Kron-reduced network for a topology; `faults` is the scenario's fault table. Reduced
+    /// once and kept among the plant's last few reductions.
     pub fn reduce(&self, topology: &Topology, faults: &[Fault]) -> Result<ReducedNetwork, NetworkError> {
-        reduce(&self.network, &self.attachments, topology, faults)
+        if let Some(net) = self.reductions.get(topology, faults) {
+            return Ok(net);
+        }
+        let net = reduce(&self.network, &self.attachments, topology, faults)?;
+        self.reductions.insert(topology, faults, &net);
+        Ok(net)
     }
 
     /// The intact (prefault) reduced network.
