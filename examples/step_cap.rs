@@ -1,14 +1,15 @@
 //! What the step cap and the tolerances of a scenario cost in time and accuracy
-//! (docs/performance.md, "Networks with their standard models and controls").
+//! (docs/performance.md, "Networks with their standard models and controls" and "The
+//! practical scenarios' tolerances").
 //!
 //! `cargo run --release --example step_cap -- data/scenarios/npcc.toml [derived]` runs the
 //! scenario's `standard` controller (or the one named) over 10 s at a few (rtol, max_step)
-//! pairs (atol = rtol / 100) and
+//! pairs (atol = rtol / 100), with the rest of the scenario's `[solver]` settings, and
 //! compares each with a reference run at rtol 1e-11 and a 1 ms cap: the largest difference of
-//! the angles (relative to the centre of inertia, or to the infinite bus), terminal voltages and field voltages at the
-//! run's own points, the reference linearly interpolated, 20 ms either side of the fault's
-//! instants left out (the traces jump there), and the settling times. Each timing is the best
-//! of five runs.
+//! the angles (relative to the centre of inertia, or to the infinite bus), terminal voltages
+//! and field voltages at the run's own points, the reference linearly interpolated, 20 ms
+//! either side of the fault's instants left out (the traces jump there); and the settling
+//! times of the runs that settle. Each timing is the best of five runs.
 
 use std::process::ExitCode;
 
@@ -86,13 +87,15 @@ fn main() -> ExitCode {
 fn compare(path: &str, kind: ControllerKind) -> Result<(), String> {
     let (_, reference, _) = timed_run(path, kind, 1e-11, 1e-3)?;
     let r = &reference.result.trace;
+    // A settling time counts only for a run that settles (`RunMetrics::settled`).
     let settle = |run: &Run| {
         run.metrics
             .settling_time
-            .map_or("-".into(), |s| format!("{s:.3}"))
+            .filter(|_| run.metrics.settled)
+            .map_or("unsettled".into(), |s| format!("{s:.3}"))
     };
     println!(
-        "{path}: the {} run over 10 s against rtol 1e-11, max_step 1 ms (settled {} s)",
+        "{path}: the {} run over 10 s against rtol 1e-11, max_step 1 ms (settled: {})",
         kind.name(),
         settle(&reference)
     );

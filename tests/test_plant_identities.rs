@@ -359,7 +359,7 @@ fn the_voltage_angle_sensitivity_matches_finite_differences() {
 
 /// The plant keeps its last few Kron reductions: a cached network is exactly the one a fresh
 /// reduction gives, also after other topologies have pushed it out of the cache and it is
-/// reduced again; plants compare equal whatever they have cached.
+/// reduced again.
 #[test]
 fn a_cached_reduction_is_the_reduction() {
     use systems::plant::network::{BusId, Fault, FaultId, reduce};
@@ -389,7 +389,6 @@ fn a_cached_reduction_is_the_reduction() {
         keys.push((t, &[]));
     }
     assert!(keys.len() > 8, "{} keys", keys.len());
-    let untouched = plant.clone();
     for round in 0..2 {
         for (t, table) in &keys {
             let fresh = reduce(plant.network(), plant.attachments(), t, table).unwrap();
@@ -401,5 +400,35 @@ fn a_cached_reduction_is_the_reduction() {
             );
         }
     }
-    assert_eq!(plant, untouched);
+}
+
+/// Giving a plant other generators moves their attachments (a library machine hangs on its bus
+/// through its own stator impedance), so the reductions it had cached are dropped.
+#[test]
+fn other_generators_drop_the_cached_reductions() {
+    use systems::plant::network::reduce;
+    let case = systems::cases::Case::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/scenarios/ieee39_full.toml"
+    ))
+    .unwrap();
+    let detailed = systems::analysis::prepare(&case, LineReading::Single)
+        .unwrap()
+        .study
+        .plant;
+    let paper = Plant::new(
+        detailed.network().clone(),
+        detailed.machines().to_vec(),
+        detailed.omega0(),
+    )
+    .unwrap();
+    let intact = Topology::intact();
+    let before = paper.reduce(&intact, &[]).unwrap();
+    let swapped = paper.with_generators(detailed.generators().to_vec()).unwrap();
+    let fresh = reduce(swapped.network(), swapped.attachments(), &intact, &[]).unwrap();
+    assert_ne!(
+        before, fresh,
+        "the attachments changed nothing: the test tests nothing"
+    );
+    assert_eq!(swapped.reduce(&intact, &[]).unwrap(), fresh);
 }

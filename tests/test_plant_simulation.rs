@@ -450,6 +450,18 @@ fn a_field_law_s_own_states_are_integrated_with_the_plant() {
         run.trace.write_csv(&mut csv).unwrap();
         let csv = String::from_utf8(csv).unwrap();
         assert!(csv.lines().next().unwrap().ends_with(",clock_1"), "{csv:.300}");
+        // Rows spaced and the trace thinned to its memory bound: the state stays row for row.
+        let bounded = SimOptions {
+            record_interval: 0.02,
+            max_trace_bytes: 12 * systems::plant::row_bytes(1, 1),
+            ..SimOptions::default()
+        };
+        let thin = simulate(&plant, &op, &controls, &Scenario::new(1.0), &bounded).unwrap();
+        assert!(thin.trace.len() <= 64 && thin.trace.len() < run.trace.len() / 2);
+        assert_eq!(thin.trace.law_states[0].values.len(), thin.trace.len());
+        for (&t, &z) in thin.trace.t.iter().zip(&thin.trace.law_states[0].values) {
+            assert!((z - (1.0 + 2.0 * t)).abs() < 1e-12, "thinned, at {t}: {z}");
+        }
         let (t, cmd) = (&run.trace.t, &run.trace.machines[0].e_f_command);
         for (&t, &c) in t.iter().zip(cmd) {
             // Held at the last sample when sampled: z then was 1 + 2 (k·0.1). A sample
@@ -491,4 +503,41 @@ fn a_field_law_s_own_states_are_integrated_with_the_plant() {
         }
         other => panic!("expected NonFinite, got {other}"),
     }
+}
+
+/// A law's state named like a machine column, or twice, still gets a column of its own.
+#[test]
+fn law_state_columns_never_share_a_name() {
+    let (plant, op, _, _) = smib(ValveLimits::default());
+    struct Named(f64);
+    impl FieldController for Named {
+        fn field_voltage(&self, _m: &LocalMeasurement, _z: &[f64]) -> f64 {
+            self.0
+        }
+        fn n_states(&self) -> usize {
+            4
+        }
+        fn state_names(&self) -> Vec<&'static str> {
+            vec!["omega", "zeta", "zeta"]
+        }
+    }
+    let controls = [MachineControl::excitation(
+        Box::new(Named(op.machines[0].e_f0)),
+        Evaluation::Continuous,
+    )];
+    let run = simulate(
+        &plant,
+        &op,
+        &controls,
+        &Scenario::new(0.1),
+        &SimOptions::default(),
+    )
+    .unwrap();
+    let names: Vec<&str> = run.trace.law_states.iter().map(|z| z.name.as_str()).collect();
+    assert_eq!(names, ["omega0", "zeta", "zeta2", "state3"]);
+    let columns = run.trace.column_names(&run.trace.numbered_suffixes());
+    let mut unique = columns.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(unique.len(), columns.len(), "{columns:?}");
 }

@@ -38,8 +38,9 @@ impl StateSpan {
 struct Reductions(std::sync::Mutex<Vec<(Topology, Vec<Fault>, ReducedNetwork)>>);
 
 impl Reductions {
-    /// A fault-on, a post-fault and the prefault topology with and without the fault table,
-    /// for each of two contingencies in flight.
+    /// A run meets four keys (the intact network without the fault table, for the setup; and
+    /// with it the prefault, fault-on and post-fault topologies); room for two such runs of
+    /// different faults on one plant.
     const CAPACITY: usize = 8;
 
     fn entries(&self) -> std::sync::MutexGuard<'_, Vec<(Topology, Vec<Fault>, ReducedNetwork)>> {
@@ -86,7 +87,8 @@ impl PartialEq for Reductions {
 
 impl std::fmt::Debug for Reductions {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Reductions({} cached)", self.entries().len())
+        // Not the entries: a plant's `Debug` should not depend on what it has reduced so far.
+        f.write_str("Reductions")
     }
 }
 

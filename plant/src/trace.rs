@@ -137,14 +137,18 @@ pub struct MachineSample {
     pub limits: LimitFlags,
 }
 
-/// One state of a machine's field law (the voltage loop's `zeta`, docs/theory.md §8), one value
-/// per row of the trace. Its CSV column is `<name>_<machine>`.
+/// One state of a machine's field law, one value per row of the trace: recorded so that a
+/// reviewer sees what the law integrates, e.g. the voltage loop's `zeta` (docs/theory.md §8),
+/// which is the moved angle reference `δ_ref − δ0` once the voltage error is gone. Its CSV
+/// column is `<name>_<machine>`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LawStateTrace {
     /// The machine whose law it is (index).
     pub machine: usize,
-    /// The state's name, as the law gives it (`FieldController::state_names`).
+    /// The state's name, as the law gives it (`FieldController::state_names`), made unique
+    /// among the trace's columns.
     pub name: String,
+    /// The state at each row.
     pub values: Vec<f64>,
 }
 
@@ -299,8 +303,9 @@ impl Trace {
         )
     }
 
-    /// Writes a CSV with a header `t,delta_deg_1,omega_1,…` (machines numbered from 1), and
-    /// `delta_coi_deg,omega_coi` at the end of each row when the trace has a centre of inertia.
+    /// Writes a CSV with a header `t,delta_deg_1,omega_1,…` (machines numbered from 1), then
+    /// `delta_coi_deg,omega_coi` when the trace has a centre of inertia, then the law states
+    /// ([`Trace::column_names`]).
     pub fn write_csv<W: Write>(&self, w: W) -> io::Result<()> {
         self.write_csv_columns(w, &self.numbered_suffixes())
     }

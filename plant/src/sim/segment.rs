@@ -22,7 +22,7 @@ use crate::model::Plant;
 use crate::network::ReducedNetwork;
 use crate::state::{MachineState, StateVar};
 use crate::summary::{MachinePoint, RunSummary};
-use crate::trace::{LawStateTrace, LimitFlags, MachineSample, Trace};
+use crate::trace::{LawStateTrace, LimitFlags, MACHINE_COLUMNS, MachineSample, Trace};
 
 /// Commands held by zero-order holds between samples (before limits).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -320,20 +320,29 @@ impl LawStates {
         }
     }
 
-    /// The trace's columns of the law states, empty, in the integrated vector's order; a state
-    /// its law does not name is `state<k>`.
+    /// The trace's columns of the law states, empty, in the integrated vector's order. A state
+    /// its law does not name is `state<k>`; a name that is a machine column's (`omega` would
+    /// give `omega_30_1` twice) or an earlier state's of the same law gets its index appended,
+    /// so that no two CSV columns share a name.
     pub fn trace_columns(&self, controls: &[MachineControl]) -> Vec<LawStateTrace> {
-        self.ranges
-            .iter()
-            .enumerate()
-            .flat_map(|(i, r)| {
-                (0..r.len()).map(move |k| LawStateTrace {
+        let mut columns: Vec<LawStateTrace> = Vec::with_capacity(self.len());
+        for (i, r) in self.ranges.iter().enumerate() {
+            for k in 0..r.len() {
+                let mut name = Self::name(controls, i, k).map_or_else(|| format!("state{k}"), str::to_string);
+                let taken = |n: &str| {
+                    MACHINE_COLUMNS.contains(&n) || columns.iter().any(|c| c.machine == i && c.name == n)
+                };
+                if taken(&name) {
+                    name = format!("{name}{k}");
+                }
+                columns.push(LawStateTrace {
                     machine: i,
-                    name: Self::name(controls, i, k).map_or_else(|| format!("state{k}"), str::to_string),
+                    name,
                     values: Vec::new(),
-                })
-            })
-            .collect()
+                });
+            }
+        }
+        columns
     }
 }
 

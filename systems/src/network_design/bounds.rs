@@ -254,14 +254,16 @@ impl Coupling {
         let mut skipped = islanding;
         let mut reduced = 0;
         for (k, (what, topology, faults)) in cases.iter().enumerate() {
-            let net = match plant.reduce(topology, faults) {
-                Ok(net) => net,
-                Err(e) if k == 0 => return Err(BoundError::Intact(e)),
-                Err(e) => {
-                    skipped.push(format!("{what}: {e}"));
-                    continue;
-                }
-            };
+            // Each topology once: past the plant's cache of reductions, which it would only churn.
+            let net =
+                match crate::plant::network::reduce(plant.network(), plant.attachments(), topology, faults) {
+                    Ok(net) => net,
+                    Err(e) if k == 0 => return Err(BoundError::Intact(e)),
+                    Err(e) => {
+                        skipped.push(format!("{what}: {e}"));
+                        continue;
+                    }
+                };
             reduced += 1;
             for (a, &i) in machines.iter().enumerate() {
                 let own = (net.g[(i, i)], net.b[(i, i)]);
