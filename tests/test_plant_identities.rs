@@ -333,7 +333,7 @@ fn the_voltage_angle_sensitivity_matches_finite_differences() {
     let op = plant.initialize(&paper_case(1).unwrap().setpoints).unwrap();
     for _ in 0..20 {
         let x = random_state(&mut rng, &op, plant.n_machines());
-        let sensitivities = plant.voltage_angle_sensitivities(&net, &x);
+        let sensitivities = plant.voltage_angle_sensitivities(&net, &x, &plant.electrical(&net, &x));
         for i in 0..plant.n_machines() {
             let h = 1e-6;
             let at = |k: usize, dv: f64| {

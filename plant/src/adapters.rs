@@ -204,10 +204,10 @@ impl VoltageTrim {
         self.demand(m, z).max(-self.range).min(self.range)
     }
 
-    /// The measurement with the angle taken from the moved reference.
-    fn shifted(&self, m: &LocalMeasurement, z: &[f64]) -> LocalMeasurement {
+    /// The measurement with the angle taken from the reference moved by `shift`.
+    fn shifted(m: &LocalMeasurement, shift: f64) -> LocalMeasurement {
         LocalMeasurement {
-            delta: m.delta - self.shift(m, z),
+            delta: m.delta - shift,
             ..*m
         }
     }
@@ -215,7 +215,8 @@ impl VoltageTrim {
 
 impl FieldController for VoltageTrim {
     fn field_voltage(&self, m: &LocalMeasurement, z: &[f64]) -> f64 {
-        self.law.field_voltage(&self.shifted(m, z), &z[1..])
+        self.law
+            .field_voltage(&Self::shifted(m, self.shift(m, z)), &z[1..])
     }
 
     fn n_states(&self) -> usize {
@@ -230,7 +231,7 @@ impl FieldController for VoltageTrim {
 
     fn initial_states(&self, m: &LocalMeasurement, z: &mut [f64]) {
         z[0] = 0.0;
-        let shifted = self.shifted(m, z);
+        let shifted = Self::shifted(m, self.shift(m, z));
         self.law.initial_states(&shifted, &mut z[1..]);
     }
 
@@ -238,9 +239,10 @@ impl FieldController for VoltageTrim {
         // Back-calculation, `ζ' = (e/S + sat(ζ + e/S) − (ζ + e/S))/T_V`: the derivative stays
         // continuous, which a switch to ζ' = 0 on the bound would not be (the solver then
         // creeps along the switching surface: a 10 s run took 1–9 s in place of 20 ms).
-        dz[0] = (self.shift(m, z) - z[0]) / self.time_constant;
+        let shift = self.shift(m, z);
+        dz[0] = (shift - z[0]) / self.time_constant;
         self.law
-            .state_derivatives(&self.shifted(m, z), &z[1..], &mut dz[1..]);
+            .state_derivatives(&Self::shifted(m, shift), &z[1..], &mut dz[1..]);
     }
 }
 

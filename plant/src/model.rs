@@ -392,15 +392,20 @@ impl Plant {
     /// `∂V_t/∂δ` of every machine at constant `P_e` (p.u. per rad) at the state `x` on `net`,
     /// every other source held: how far its terminal voltage moves when a law that holds its
     /// power moves its angle (the plant gain of [`VoltageTrim`](super::VoltageTrim)'s loop).
-    /// One network solution serves all machines.
+    /// `el` is [`Plant::electrical`] at `(net, x)`, which the caller has anyway: one network
+    /// solution serves all machines.
     ///
     /// With the source `e = (E + s) e^{jΔ}` about `s = 0, Δ = 0` (machine frame,
     /// `E = e_q − j e_d`; the field moves `e_q`, the rotor turns the whole source), the current
     /// `I = Y_ii e + I_r` (`I_r` the other sources' part, held), `V = e − Z I` with the stator
     /// `Z = r_a + j x`, and `P = Re(e I*)`: `dV/dΔ|_P = V_Δ − V_s P_Δ / P_s`, each partial
     /// exact (`∂e/∂s = 1`, `∂e/∂Δ = jE`). NaN where `P_s = 0` (no power to hold).
-    pub fn voltage_angle_sensitivities(&self, net: &ReducedNetwork, x: &[f64]) -> Vec<f64> {
-        let el = self.electrical(net, x);
+    pub fn voltage_angle_sensitivities(
+        &self,
+        net: &ReducedNetwork,
+        x: &[f64],
+        el: &[Electrical],
+    ) -> Vec<f64> {
         (0..self.machines.len())
             .map(|i| self.voltage_angle_sensitivity(net, x, &el[i], i))
             .collect()

@@ -183,10 +183,10 @@ pub fn derived_controls(
                             ..op.machines[i]
                         };
                         // The power reference follows the governor the derived run keeps.
-                        let adapter = match g.governor() {
-                            Some(_) => adapter(&design_point, law).following_governor(op.machines[i].p_m0),
-                            None => adapter(&design_point, law),
-                        };
+                        let mut adapter = adapter(&design_point, law);
+                        if g.governor().is_some() {
+                            adapter = adapter.following_governor(op.machines[i].p_m0);
+                        }
                         let offset = op.machines[i].e_f0 - adapter.field_voltage(&m0, &[]);
                         MachineControl {
                             field: FieldInput::Law {
@@ -267,7 +267,7 @@ pub fn with_voltage_loop(
         .reduce_intact()
         .map_err(|e| ControllerError::Network(e.to_string()))?;
     let el = plant.electrical(&net, &op.state);
-    let sensitivities = plant.voltage_angle_sensitivities(&net, &op.state);
+    let sensitivities = plant.voltage_angle_sensitivities(&net, &op.state, &el);
     for (i, c) in controls.iter_mut().enumerate() {
         c.field = match std::mem::replace(&mut c.field, FieldInput::Constant) {
             FieldInput::Law {
