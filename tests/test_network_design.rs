@@ -250,7 +250,8 @@ fn the_practical_designs_settle_with_gains_of_the_order_of_a_thousand() {
         ("data/scenarios/ieee39_practical.toml", 1.5e3),
         ("data/scenarios/npcc_practical.toml", 5e3),
     ] {
-        let (case, prepared, design, closed, _) = closed_and_open(scenario, false);
+        // Traced: a run without its trace has no settling time.
+        let (case, prepared, design, closed, _) = closed_and_open(scenario, true);
         let design = design.unwrap();
         let gains = largest_gains(&design);
         let max = gains.iter().copied().fold(0.0, f64::max);
@@ -264,7 +265,7 @@ fn the_practical_designs_settle_with_gains_of_the_order_of_a_thousand() {
         // A digital controller at 100 Hz behind a zero-order hold does the same.
         let mut sampled = case.clone();
         sampled.controller.evaluation = systems::plant::Evaluation::Sampled { period: 0.01 };
-        let run = simulate_case(&sampled, &prepared, ControllerKind::Derived, Some(&design), false).unwrap();
+        let run = simulate_case(&sampled, &prepared, ControllerKind::Derived, Some(&design), true).unwrap();
         assert!(
             run.metrics.settled,
             "{scenario} at 100 Hz: {}",

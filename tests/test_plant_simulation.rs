@@ -200,6 +200,29 @@ fn loss_of_synchronism_is_reported() {
     assert!(!m.stable && !m.settled && m.settling_time.is_none());
 }
 
+/// A run without its trace keeps no summary: whether it settled is unknown, so it has no
+/// settling time and is not `settled` (the empty fold over its machines used to read −∞,
+/// "settled before the start"); with the trace the same run has one.
+#[test]
+fn a_run_without_its_trace_is_never_settled() {
+    let (plant, op, _, line) = smib(ValveLimits::default());
+    let mut sc = Scenario::new(5.0);
+    sc.at(0.1, EventAction::OpenLine(line));
+    for record_trace in [false, true] {
+        let options = SimOptions {
+            record_trace,
+            ..SimOptions::default()
+        };
+        let run = simulate(&plant, &op, &[MachineControl::open_loop()], &sc, &options).unwrap();
+        let m = run_metrics(&run, &op, &MetricsOptions::default());
+        assert!(m.stable);
+        match record_trace {
+            false => assert!(!m.settled && m.settling_time.is_none(), "{:?}", m.settling_time),
+            true => assert!(m.settling_time.is_some_and(|t| t.is_finite() && t > 0.1)),
+        }
+    }
+}
+
 /// A controller returning NaN is a typed error naming the machine and the quantity.
 #[test]
 fn non_finite_control_is_a_typed_error() {

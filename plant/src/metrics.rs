@@ -87,7 +87,8 @@ impl RunMetrics {
 
 /// The metrics of a run, from its summary of every accepted point ([`RunSummary`](super::RunSummary)): the same
 /// whatever the trace kept. A run simulated without a trace ([`super::SimOptions::record_trace`]
-/// off) has no summary, and its figures are zero.
+/// off) has no summary: its figures are zero, and it has no settling time and is never
+/// `settled` (whether it settles is unknown, not true).
 pub fn run_metrics(result: &SimResult, op: &OperatingPoint, options: &MetricsOptions) -> RunMetrics {
     let summary = &result.summary;
     let stable = matches!(result.outcome, Outcome::Completed);
@@ -118,10 +119,15 @@ pub fn run_metrics(result: &SimResult, op: &OperatingPoint, options: &MetricsOpt
             time_on_valve_command_limit: m.time_on[3],
         })
         .collect();
-    let settling_time = machines
-        .iter()
-        .map(|m| m.settling_time)
-        .try_fold(f64::NEG_INFINITY, |acc, s| s.map(|s| acc.max(s)));
+    // Without a summary there are no machines to fold, and the empty fold's −∞ would read as
+    // "settled before the start".
+    let settling_time = match machines.is_empty() {
+        true => None,
+        false => machines
+            .iter()
+            .map(|m| m.settling_time)
+            .try_fold(f64::NEG_INFINITY, |acc, s| s.map(|s| acc.max(s))),
+    };
     let settled = stable && settling_time.is_some_and(|s| s <= result.t_final - options.settle_window);
     RunMetrics {
         stable,
