@@ -53,6 +53,8 @@ fn ranges(control_loop: ControlLoop) -> &'static [(f64, f64)] {
     match control_loop {
         ControlLoop::Excitation => &[(-1.5, 1.5), (-5.0, 5.0), (-1.0, 1.0)],
         ControlLoop::SteamValve => &[(-2.5, 2.5), (-3.0, 3.0), (0.0, 1.2), (0.0, 1.2)],
+        // No paper design and no peer code: the loop is not benchmarked here.
+        ControlLoop::SteamValveAccel => &[(-2.5, 2.5), (-3.0, 3.0), (-1.0, 1.0)],
     }
 }
 

@@ -106,6 +106,34 @@ pub struct SubsystemReport {
     /// A nonlinear law's gradient at the origin.
     #[serde(rename = "du_dx_origin", skip_serializing_if = "Option::is_none")]
     pub jacobian: Option<Jacobian>,
+    /// `steam_valve_accel`: the valve command's gains, `∂P_c/∂(δ, ω, P_a, X_e, P_e)` at the
+    /// steady state (docs/theory.md §9); the law's `gains` are the opening's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub valve_command: Option<Named>,
+}
+
+/// The gains of the valve command `P_c` of a `steam_valve_accel` machine, from the opening
+/// law's `gains` (δ, ω, P_a) and the valve stage (`plant::AcceleratingValveAdapter`):
+/// `P_c = P_c0 + ΔX_e + K_e ω/(R ω0) + (T_e/T_f)(x_e* − ΔX_e)`, `x_e*` the law plus, with the
+/// own-speed cancellation, `(P_e − P_m0)/K_m − (T_m/K_m)(Q_e + E'_q² B_ii) ω`. The last
+/// term's gain on ω depends on the operating point's `Q_e0`, `E'_q0` and is left out (it is
+/// `−(T_e/T_f)(T_m/K_m)` times the machine's synchronizing power `∂P_e/∂δ`, at most
+/// `Σ_j P_ij`); `None` for another loop or a row without the data.
+fn valve_command_gains(m: &Machine, omega0: f64, gains: &Named) -> Option<Named> {
+    let t = &m.table1;
+    let (t_f, t_e, k_e, r, k_m) = (m.valve_lag?, t.t_e?, t.k_e?, t.r?, t.k_m?);
+    let f = t_e / t_f;
+    let g = |k: usize| gains.0.get(k).map_or(0.0, |(_, v)| *v);
+    let mut named = vec![
+        ("delta", f * g(0)),
+        ("omega", f * g(1) + k_e / (r * omega0)),
+        ("p_a", f * g(2)),
+        ("x_e", 1.0 - f),
+    ];
+    if m.own_susceptance.is_some() {
+        named.push(("p_e", f / k_m));
+    }
+    Some(Named(named))
 }
 
 /// μ of (59)–(60) in both conventions.
@@ -167,6 +195,14 @@ fn equations(control_loop: ControlLoop) -> Equations {
             phi: "(90)",
             law: "(84)",
         },
+        ControlLoop::SteamValveAccel => Equations {
+            model: "(63) in accelerating-power coordinates, docs/theory.md §9",
+            states: "delta = δ − δ0 (rad), omega = ω (rad/s), p_a = P_m − P_e, x_e = X_e − X_e0 (p.u.); \
+                     u = P_c − P_c0",
+            p: "(39)",
+            phi: "(54)",
+            law: "(79), (84) with the network at level 1",
+        },
     }
 }
 
@@ -184,6 +220,14 @@ impl DesignReport {
             .zip(&controllers)
             .map(|((m, s), c)| subsystem(m, s, *c, designed.ops()))
             .collect();
+        if file.control_loop == ControlLoop::SteamValveAccel {
+            for (m, sub) in file.machines.iter().zip(&mut subsystems) {
+                sub.valve_command = sub
+                    .gains
+                    .as_ref()
+                    .and_then(|g| valve_command_gains(m, file.omega0, g));
+            }
+        }
         let mut explanation_94 = None;
         if let Some(d) = designed.excitation() {
             for (k, sub) in subsystems.iter_mut().enumerate() {
@@ -242,6 +286,7 @@ fn subsystem(m: &Machine, s: &SubsystemSolution, c: &dyn Subsystem, ops: usize) 
         gains,
         printed: None,
         jacobian,
+        valve_command: None,
     }
 }
 
@@ -473,6 +518,14 @@ impl fmt::Display for DesignReport {
             )?;
             if let Some(g) = &s.gains {
                 write_gains(f, i, g, s.printed.as_ref(), eq.law)?;
+            }
+            if let Some(v) = &s.valve_command {
+                let parts: Vec<String> = v.0.iter().map(|(k, g)| format!("∂P_c/∂{k} = {g:.4e}")).collect();
+                writeln!(
+                    f,
+                    "  valve command through the valve stage (docs/theory.md §9): {}",
+                    parts.join(", ")
+                )?;
             }
             if let Some(j) = &s.jacobian {
                 writeln!(

@@ -221,7 +221,7 @@ fn reading_figures(
             horizon: case.horizon,
             control: match case.control_loop {
                 ControlLoop::Excitation => ControlSignal::FieldVoltage,
-                ControlLoop::SteamValve => ControlSignal::ValvePosition,
+                ControlLoop::SteamValve | ControlLoop::SteamValveAccel => ControlSignal::ValvePosition,
             },
             runs: runs
                 .iter()

@@ -404,6 +404,7 @@ fn closed_loop_cct_exceeds_open_loop_where_the_physics_says_so() {
                         },
                     )
                 }
+                ControlLoop::SteamValveAccel => unreachable!("the paper's cases 1-5 use the paper's loops"),
             };
             println!(
                 "case{k}  {:<7}  {:>8.4} {:<6} {:>8.4} {:<6}   {} ({why})",

@@ -8,7 +8,7 @@ mod common;
 
 use common::*;
 use systems::models::synthetic::*;
-use systems::models::{Excitation, ReheatSteamValve, SteamValve};
+use systems::models::{Excitation, ReheatSteamValve, SteamValve, SteamValveAccel};
 
 const TOL: f64 = 1e-7;
 const STATES: usize = 300;
@@ -37,6 +37,19 @@ fn steam_valve() {
         TOL,
     );
     println!("steam valve: worst relative error {worst:e}");
+}
+
+#[test]
+fn steam_valve_accel() {
+    let worst = check_gradients(
+        &design::<SteamValveAccel>(&steam_valve_accel_n(2)),
+        5,
+        STATES,
+        2.5,
+        1.0,
+        TOL,
+    );
+    println!("steam valve, accelerating power: worst relative error {worst:e}");
 }
 
 #[test]

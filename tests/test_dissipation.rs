@@ -8,7 +8,7 @@ mod common;
 
 use common::*;
 use systems::models::synthetic::*;
-use systems::models::{Excitation, ReheatSteamValve, SteamValve};
+use systems::models::{Excitation, ReheatSteamValve, SteamValve, SteamValveAccel};
 
 const STATES: usize = 10_000;
 
@@ -37,6 +37,15 @@ fn steam_valve() {
             "steam valve, {} subsystems: smallest relative slack {slack:e}",
             d.controllers.len()
         );
+    }
+}
+
+#[test]
+fn steam_valve_accel() {
+    for n in [2, 5] {
+        let d = design::<SteamValveAccel>(&steam_valve_accel_n(n));
+        let slack = check_dissipation(&d, 18, STATES, 3.0, 1.0);
+        println!("steam valve, accelerating power, {n} subsystems: smallest relative slack {slack:e}");
     }
 }
 

@@ -328,7 +328,7 @@ fn the_cited_documents_have_their_sections() {
         root,
         cache: Default::default(),
     };
-    assert_eq!(repo.sections("docs/theory.md"), (1..=8).collect());
+    assert_eq!(repo.sections("docs/theory.md"), (1..=9).collect());
     assert_eq!(repo.sections("docs/plant.md"), (1..=5).collect());
 }
 

@@ -97,11 +97,20 @@ fn the_shipped_designs_are_what_the_command_writes() {
     let dir = std::env::temp_dir().join(format!("pgdsl-netdesign-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let practical = ["--method", "practical"];
-    let designs: [(&str, Vec<&str>); 4] = [
+    let valve = [
+        "--loop",
+        "steam_valve_accel",
+        "--method",
+        "practical",
+        "--mu",
+        "0.063",
+    ];
+    let designs: [(&str, Vec<&str>); 5] = [
         ("ieee39_excitation", IEEE39.to_vec()),
         ("npcc_excitation", NPCC.to_vec()),
         ("ieee39_practical", [&IEEE39[..], &practical].concat()),
         ("npcc_practical", [&NPCC[..], &practical].concat()),
+        ("npcc_practical_valve", [&NPCC[..], &valve].concat()),
     ];
     for (name, args) in designs {
         let shipped = std::fs::read_to_string(root().join(format!("data/design/{name}.toml"))).unwrap();
@@ -273,6 +282,36 @@ fn the_practical_designs_settle_with_gains_of_the_order_of_a_thousand() {
         );
         assert!(run.metrics.settling_time.unwrap() < 6.0, "{scenario} at 100 Hz");
     }
+}
+
+/// The steam-valve loop in accelerating-power coordinates (docs/theory.md §9) on NPCC: a design
+/// for each of the 29 machines with a governor whose valve command has gains below 1e4
+/// (measured: at most 4.1e3, 133_1's speed gain), evaluated continuously on the paper's
+/// machines with their turbines, holds the fault that the governors' droop alone (26_1 lost
+/// at 8.9 s) and the held mechanical power (5.1 s) lose. The valve is on a stop most of the
+/// time (a relay: the turbines' 6 s lag cannot follow the swings, and the fields are held).
+#[test]
+fn the_valve_design_in_accelerating_power_holds_npcc_with_gains_below_ten_thousand() {
+    let scenario = "data/scenarios/npcc_practical_valve.toml";
+    let (case, prepared, design, closed, open) = closed_and_open(scenario, true);
+    let design = design.unwrap();
+    assert_eq!(design.control_loop(), ControlLoop::SteamValveAccel);
+    assert_eq!(design.file.machines.len(), 29);
+    let report = pgdsl_suite::report::DesignReport::new(&design.file).unwrap();
+    let largest = report
+        .subsystems
+        .iter()
+        .flat_map(|s| s.valve_command.as_ref().unwrap().0.iter().map(|(_, g)| g.abs()))
+        .fold(0.0, f64::max);
+    assert!(largest < 1e4, "largest valve-command gain {largest:e}");
+    assert!(!open.metrics.stable, "{}", open.metrics.verdict());
+    let droop = simulate_case(&case, &prepared, ControllerKind::Droop, None, false).unwrap();
+    assert!(!droop.metrics.stable, "{}", droop.metrics.verdict());
+    assert!(
+        closed.metrics.stable && !closed.metrics.settled,
+        "{}",
+        closed.metrics.verdict()
+    );
 }
 
 /// The voltage loop of the practical scenarios (docs/theory.md §8): on IEEE 39 after the bus-16

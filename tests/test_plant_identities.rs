@@ -432,3 +432,95 @@ fn other_generators_drop_the_cached_reductions() {
     );
     assert_eq!(swapped.reduce(&intact, &[]).unwrap(), fresh);
 }
+
+/// The valve stage of the loop in accelerating-power coordinates (docs/theory.md §9,
+/// `AcceleratingValveAdapter`) on the paper's steam-valve plant, E'_q held (T'd0 = 1e9) and
+/// the valve unlimited, at random states:
+///
+/// - it makes the servo a lag of `T_f` toward the opening: `ΔX_e' = (x_e* − ΔX_e)/T_f`;
+/// - with the valve at the opening, `P_a' = −P_a/T_m + (K_m/T_m) v + h` where, with every
+///   other machine at rest, `h = E'_qi² (B_ii − B_ii,intact) ω_i`: the local parts of the
+///   accelerating power's rate are gone, on the intact network entirely, on the fault-on
+///   network up to the change of the driving point. `dP_e/dt` is a Richardson-extrapolated
+///   central difference of `P_e` along the plant's own right-hand side.
+#[test]
+fn the_valve_stage_lags_the_valve_and_cancels_the_local_power_rate() {
+    use systems::plant::AcceleratingValveAdapter;
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let case = paper_case(4).unwrap();
+    let study = case.study(LineReading::Single).unwrap();
+    let mut machines = study.plant.machines().to_vec();
+    for m in &mut machines {
+        m.t_d0 = 1e9;
+        m.valve_limits = systems::plant::ValveLimits::unlimited();
+    }
+    let plant = Plant::new(study.plant.network().clone(), machines, case.omega0).unwrap();
+    let op = plant.initialize(&study.setpoints).unwrap();
+    let intact = plant.reduce_intact().unwrap();
+    let gains = [[-3.0, -5.0, -0.7], [-2.0, -4.0, -0.4]];
+    let lag = [0.1, 0.35];
+    let adapter = |i: usize| {
+        let g = gains[i];
+        let law = Box::new(move |x: &[f64; 3]| g[0] * x[0] + g[1] * x[1] + g[2] * x[2]);
+        let m = &plant.machines()[i];
+        AcceleratingValveAdapter::new(law, m, &op.machines[i], plant.omega0(), lag[i])
+            .cancelling_own_speed(intact.b[(i, i)])
+    };
+    let controls: Vec<_> = (0..2)
+        .map(|i| MachineControl::steam_valve(Box::new(adapter(i)), Evaluation::Continuous))
+        .collect();
+    let adapters: Vec<AcceleratingValveAdapter> = (0..2).map(adapter).collect();
+    let mut topo = Topology::intact();
+    topo.fault_on(systems::plant::FaultId(0));
+    let fault_on = plant.reduce(&topo, &study.scenario.faults).unwrap();
+    for net in [&intact, &fault_on] {
+        for moving in 0..2 {
+            for _ in 0..5 {
+                let mut x = random_state(&mut rng, &op, 2);
+                let rest = 1 - moving;
+                x[rest * STATES_PER_MACHINE + 1] = 0.0;
+                x[moving * STATES_PER_MACHINE + 3] += rng.random_range(-0.3..0.3);
+                let el = plant.electrical(net, &x);
+                let m = plant.measurement(0.0, &x, &el, moving);
+                let a = &adapters[moving];
+                let opening = a.opening(&m);
+                let k_xe = moving * STATES_PER_MACHINE + 4;
+                let mut f = vec![0.0; x.len()];
+                // Off the opening the valve lags toward it.
+                x[k_xe] = op.machines[moving].x_e0 + opening + 0.2;
+                closed_loop_derivative(&plant, net, &op, &controls, &[0.0, 0.0], 0.0, &x, &mut f).unwrap();
+                let expected = (opening - (x[k_xe] - op.machines[moving].x_e0)) / lag[moving];
+                assert!(
+                    (f[k_xe] - expected).abs() < 1e-9,
+                    "ΔX_e' = {}, (x_e* − ΔX_e)/T_f = {expected}",
+                    f[k_xe]
+                );
+                // At the opening, the accelerating power's rate.
+                x[k_xe] = op.machines[moving].x_e0 + opening;
+                closed_loop_derivative(&plant, net, &op, &controls, &[0.0, 0.0], 0.0, &x, &mut f).unwrap();
+                let p_e = |s: f64| {
+                    let y: Vec<f64> = x.iter().zip(&f).map(|(a, b)| a + s * b).collect();
+                    plant.electrical(net, &y)[moving].p_e
+                };
+                let central = |h: f64| (p_e(h) - p_e(-h)) / (2.0 * h);
+                let h = 1e-3;
+                let dp_e = (4.0 * central(h / 2.0) - central(h)) / 3.0;
+                let dp_a = f[moving * STATES_PER_MACHINE + 3] - dp_e;
+                let s = MachineState::read(&x, moving);
+                let machine = &plant.machines()[moving];
+                let dev = a.deviation(&m);
+                let g = gains[moving];
+                let v = g[0] * dev[0] + g[1] * dev[1] + g[2] * dev[2];
+                let left = s.e_q_prime
+                    * s.e_q_prime
+                    * (net.b[(moving, moving)] - intact.b[(moving, moving)])
+                    * s.omega;
+                let predicted = -dev[2] / machine.t_m + machine.k_m / machine.t_m * v + left;
+                assert!(
+                    (dp_a - predicted).abs() < 1e-7,
+                    "machine {moving}: P_a' = {dp_a}, −P_a/T_m + (K_m/T_m) v + E'² ΔB_ii ω = {predicted}"
+                );
+            }
+        }
+    }
+}

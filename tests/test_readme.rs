@@ -178,7 +178,7 @@ fn comparison_rows(
         (Column::Open, _) => ControllerKind::OpenLoop,
         (Column::Derived, _) => ControllerKind::Derived,
         (Column::Second, ControlLoop::Excitation) => ControllerKind::Printed94,
-        (Column::Second, ControlLoop::SteamValve) => ControllerKind::Droop,
+        (Column::Second, ControlLoop::SteamValve | ControlLoop::SteamValveAccel) => ControllerKind::Droop,
     };
     let columns: Vec<Vec<String>> = columns.iter().map(|c| cell(case, kind(c))).collect();
     case.readings

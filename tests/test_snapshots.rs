@@ -3,7 +3,7 @@
 //! Under `CI=true` a new or changed snapshot fails the test.
 
 use systems::models::synthetic::{ChainR1, ChainR2};
-use systems::models::{Excitation, ReheatSteamValve, SteamValve};
+use systems::models::{Excitation, ReheatSteamValve, SteamValve, SteamValveAccel};
 
 #[test]
 fn excitation_controller() {
@@ -13,6 +13,11 @@ fn excitation_controller() {
 #[test]
 fn steam_valve_controller() {
     insta::assert_snapshot!("steam_valve", SteamValve::SOURCE);
+}
+
+#[test]
+fn steam_valve_accel_controller() {
+    insta::assert_snapshot!("steam_valve_accel", SteamValveAccel::SOURCE);
 }
 
 #[test]

@@ -104,6 +104,8 @@ fn cases(args: &Args) -> Result<Vec<Case>> {
             let design = match case.control_loop {
                 ControlLoop::Excitation => &args.excitation_design,
                 ControlLoop::SteamValve => &args.steam_valve_design,
+                // A case file's own design (the paper has no such loop).
+                ControlLoop::SteamValveAccel => &None,
             };
             if let Some(path) = design {
                 case = case.with_design(DesignFile::load(path)?)?;

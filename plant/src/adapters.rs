@@ -283,6 +283,90 @@ impl ValveController for ValveAdapter {
     }
 }
 
+/// A valve-opening law `x_e*(x)` in accelerating-power coordinates
+/// `x = [δ − δ0, ω, P_m − P_e]` (docs/theory.md §9).
+pub type OpeningLaw = Box<dyn Fn(&[f64; 3]) -> f64 + Send + Sync>;
+
+/// The steam-valve loop in accelerating-power coordinates (docs/theory.md §9): the law gives
+/// the valve opening `x_e*`, and the valve stage makes the governor's servo (5) a first-order
+/// lag of time constant `T_f` toward it,
+///
+/// ```text
+/// x_e*  = law(δ − δ0, ω, P_m − P_e) + (P_e − P_m0)/K_m − (T_m/K_m)(Q_e + E'_q² B_ii) ω
+/// P_c   = P_c0 + ΔX_e + K_e ω/(R ω0) + (T_e/T_f)(x_e* − ΔX_e)     ⇒   ΔX_e' = (x_e* − ΔX_e)/T_f
+/// ```
+///
+/// The last two terms of `x_e*` cancel what is local in the accelerating power's rate, the
+/// electrical power's deviation over `T_m` and the own-speed part of `P_e'` (with the design
+/// topology's `B_ii`); they are present only with [`cancelling_own_speed`](Self::cancelling_own_speed).
+pub struct AcceleratingValveAdapter {
+    law: OpeningLaw,
+    delta0: f64,
+    p_m0: f64,
+    x_e0: f64,
+    p_c0: f64,
+    t_m: f64,
+    k_m: f64,
+    t_e: f64,
+    droop: f64,
+    valve_lag: f64,
+    own_susceptance: Option<f64>,
+}
+
+impl AcceleratingValveAdapter {
+    /// The law on `machine` at its steady state `op`, the valve driven as a lag of `valve_lag`
+    /// (s); `omega0` is the plant's synchronous speed (rad/s).
+    pub fn new(
+        law: OpeningLaw,
+        machine: &MachineData,
+        op: &MachineOperatingPoint,
+        omega0: f64,
+        valve_lag: f64,
+    ) -> Self {
+        Self {
+            law,
+            delta0: op.delta0,
+            p_m0: op.p_m0,
+            x_e0: op.x_e0,
+            p_c0: op.p_c0,
+            t_m: machine.t_m,
+            k_m: machine.k_m,
+            t_e: machine.t_e,
+            droop: machine.k_e / (machine.r * omega0),
+            valve_lag,
+            own_susceptance: None,
+        }
+    }
+
+    /// Also cancels the local parts of the accelerating power's rate, with the design
+    /// topology's driving-point susceptance `b_ii` (p.u.).
+    pub fn cancelling_own_speed(mut self, b_ii: f64) -> Self {
+        self.own_susceptance = Some(b_ii);
+        self
+    }
+
+    /// `x = [δ − δ0, ω, P_m − P_e]`.
+    pub fn deviation(&self, m: &LocalMeasurement) -> [f64; 3] {
+        [m.delta - self.delta0, m.omega, m.p_m - m.p_e]
+    }
+
+    /// The opening `x_e*` the valve is driven toward (deviation from `X_e0`).
+    pub fn opening(&self, m: &LocalMeasurement) -> f64 {
+        let local = self.own_susceptance.map_or(0.0, |b| {
+            (m.p_e - self.p_m0) / self.k_m
+                - self.t_m / self.k_m * (m.q_e + m.e_q_prime * m.e_q_prime * b) * m.omega
+        });
+        (self.law)(&self.deviation(m)) + local
+    }
+}
+
+impl ValveController for AcceleratingValveAdapter {
+    fn valve_command(&self, m: &LocalMeasurement) -> f64 {
+        let opened = m.x_e - self.x_e0;
+        self.p_c0 + opened + self.droop * m.omega + self.t_e / self.valve_lag * (self.opening(m) - opened)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -223,8 +223,10 @@ def design(
     method: str = "paper",
     mu: Optional[float] = None,
 ) -> Design:
-    """Designs the ``loop`` ("excitation" or "steam_valve") of every machine of a network (or
-    of ``machines``, named ``BUS_ID``), as ``pgdsl design --network NETWORK --dynamics DYR``.
+    """Designs the ``loop`` ("excitation", "steam_valve" or "steam_valve_accel") of every
+    machine of a network (or of ``machines``, named ``BUS_ID``), as ``pgdsl design --network
+    NETWORK --dynamics DYR``; a "steam_valve_accel" design drives each valve with its own servo
+    time constant (the CLI's default ``--valve-lag``).
 
     ``method="practical"`` is ``--method practical`` (own-speed term cancelled, constants
     chosen per machine at the L2 level ``mu``, default the paper's); ``topologies`` defaults

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use pgdsl_suite::report::DesignReport;
 use pyo3::prelude::*;
 use serde::Serialize;
-use systems::design_file::ControlLoop;
+use systems::design_file::{loop_from_name, loop_names};
 use systems::imported::{ImportOptions, Imported, Islands};
 use systems::network_design::bounds::{BoundAssumptions, EqMax, Exchange, Topologies};
 use systems::network_design::{
@@ -68,15 +68,8 @@ pub fn design_network_json(
     };
     let topologies = topologies.unwrap_or(method_parsed.default_topologies().name());
     let loop_name = control_loop;
-    let control_loop = match control_loop {
-        "excitation" => ControlLoop::Excitation,
-        "steam_valve" => ControlLoop::SteamValve,
-        other => {
-            return Err(errors::usage(format!(
-                "loop={other:?}: expected \"excitation\" or \"steam_valve\""
-            )));
-        }
-    };
+    let control_loop = loop_from_name(control_loop)
+        .ok_or_else(|| errors::usage(format!("loop={control_loop:?}: expected {}", loop_names())))?;
     let islands_parsed = Islands::parse(islands)
         .ok_or_else(|| errors::usage(format!("islands={islands:?}: expected \"refuse\" or \"main\"")))?;
     let topologies_parsed = Topologies::from_name(topologies).ok_or_else(|| {
@@ -124,6 +117,7 @@ pub fn design_network_json(
             constants: None,
             machines,
             method: method_parsed,
+            valve_lag: None,
         };
         let design = design_network(&imported, &options).map_err(errors::network_design)?;
         let report = DesignReport::new(&design.file).map_err(errors::design_file)?;

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use clap::Args;
 use pgdsl_suite::report::DesignReport;
 use serde::Serialize;
-use systems::design_file::{ControlLoop, DesignFile};
+use systems::design_file::{ControlLoop, DesignFile, loop_from_name, loop_name, loop_names};
 use systems::imported::{ImportOptions, Imported, Islands};
 use systems::network_design::bounds::{BoundAssumptions, EqMax, Exchange, SubsystemBounds, Topologies};
 use systems::network_design::constants::trade_off;
@@ -29,7 +29,8 @@ pub struct DesignArgs {
     /// The machines' dynamic data (PSS/E `.dyr`) of `--network`.
     #[arg(long)]
     dynamics: Option<PathBuf>,
-    /// `excitation` or `steam_valve`.
+    /// `excitation`, `steam_valve` or `steam_valve_accel` (the valve loop in
+    /// accelerating-power coordinates, docs/theory.md §9).
     #[arg(long = "loop", default_value = "excitation", value_parser = parse_loop)]
     control_loop: ControlLoop,
     /// Generators `BUS:ID` that are infinite buses (the reference), e.g. `39:1`.
@@ -63,6 +64,10 @@ pub struct DesignArgs {
     /// 1/4, 1/2, 1, 2, 4 and 16 times the level.
     #[arg(long)]
     trade_off: bool,
+    /// `--loop steam_valve_accel`: the time constant T_f (s) the valve stage gives the valve;
+    /// default each machine's own servo time constant T_e.
+    #[arg(long)]
+    valve_lag: Option<f64>,
     /// (19): the field rises at most to this multiple of E_q.
     #[arg(long, default_value_t = 5.0)]
     field_ceiling: f64,
@@ -82,11 +87,7 @@ pub struct DesignArgs {
 }
 
 fn parse_loop(s: &str) -> Result<ControlLoop, String> {
-    match s {
-        "excitation" => Ok(ControlLoop::Excitation),
-        "steam_valve" => Ok(ControlLoop::SteamValve),
-        _ => Err(format!("`{s}`: expected `excitation` or `steam_valve`")),
-    }
+    loop_from_name(s).ok_or_else(|| format!("`{s}`: expected {}", loop_names()))
 }
 
 fn parse_generator(s: &str) -> Result<(usize, String), String> {
@@ -191,6 +192,7 @@ pub fn run(args: &DesignArgs, out: &mut impl Write) -> Result<(), CliError> {
         constants,
         machines: (!args.machines.is_empty()).then(|| args.machines.clone()),
         method: args.method()?,
+        valve_lag: args.valve_lag,
     };
     let design = design_network(&imported, &options)?;
     let report = DesignReport::new(&design.file)?;
@@ -234,8 +236,8 @@ fn command_line(args: &DesignArgs) -> String {
             .as_ref()
             .map_or(String::new(), |p| p.display().to_string())
     );
-    if args.control_loop == ControlLoop::SteamValve {
-        c.push_str(" --loop steam_valve");
+    if args.control_loop != ControlLoop::Excitation {
+        c.push_str(&format!(" --loop {}", loop_name(args.control_loop)));
     }
     if !args.infinite.is_empty() {
         let g: Vec<String> = args.infinite.iter().map(|(b, i)| format!("{b}:{i}")).collect();
@@ -273,6 +275,9 @@ fn command_line(args: &DesignArgs) -> String {
     if let Some(p) = &args.constants {
         c.push_str(&format!(" --constants {}", p.display()));
     }
+    if let (ControlLoop::SteamValveAccel, Some(t)) = (args.control_loop, args.valve_lag) {
+        c.push_str(&format!(" --valve-lag {t}"));
+    }
     c.push_str(" --write FILE");
     c
 }
@@ -305,17 +310,23 @@ fn write_table(
     writeln!(out)?;
     let sum = |v: &[f64]| v.iter().sum::<f64>();
     let excitation = args.control_loop == ControlLoop::Excitation;
-    let bound_head = if excitation {
-        "Σγ_i1j   Σγ_i2j"
-    } else {
-        "Σg_ij"
+    let accelerating = args.control_loop == ControlLoop::SteamValveAccel;
+    let bound_head = match (excitation, accelerating) {
+        (true, _) => "Σγ_i1j   Σγ_i2j",
+        (_, true) => "Σh_lin,ij",
+        _ => "Σg_ij",
     };
     writeln!(
         out,
         "{:<10} {:>9} {:>9} {bound_head:>17} {:>12}  gains / du/dx at 0",
         "machine", "|P_e|max", "|Q_e|max", "φ'(0)"
     )?;
-    for (m, s) in design.machines.iter().zip(&report.subsystems) {
+    for ((m, s), row) in design
+        .machines
+        .iter()
+        .zip(&report.subsystems)
+        .zip(&design.file.machines)
+    {
         let SubsystemBounds {
             p_max,
             q_max,
@@ -323,13 +334,17 @@ fn write_table(
             gamma2,
             g_sin,
         } = &m.bounds;
-        let bounds = if excitation {
-            format!("{:>8.3} {:>8.3}", sum(gamma1), sum(gamma2))
-        } else {
-            format!("{:>17.3}", sum(g_sin))
+        let bounds = match (excitation, accelerating) {
+            (true, _) => format!("{:>8.3} {:>8.3}", sum(gamma1), sum(gamma2)),
+            (_, true) => format!("{:>17.3}", row.bounds.get("h_lin").map_or(0.0, |h| sum(h))),
+            _ => format!("{:>17.3}", sum(g_sin)),
         };
         // A linear law's gains, or a nonlinear law's gradient at the origin.
-        let named = s.gains.as_ref().or(s.jacobian.as_ref().map(|j| &j.components));
+        // What drives the input: a linear law's gains, a nonlinear law's gradient at the
+        // origin, or the valve command through the valve stage.
+        let named = (s.valve_command.as_ref())
+            .or(s.gains.as_ref())
+            .or(s.jacobian.as_ref().map(|j| &j.components));
         let gains = named.map_or_else(String::new, |g| {
             g.0.iter()
                 .map(|(_, v)| format!("{v:.4e}"))

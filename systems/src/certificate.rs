@@ -136,6 +136,10 @@ pub enum CertificateError {
         "the scenario's voltage loop ([controller.voltage_loop]) moves the law's angle reference, and the certificate checks (50)/(83) about the fixed steady state (docs/theory.md §8); remove the loop for the certificate"
     )]
     MovingReference,
+    #[error(
+        "the certificate of the valve loop in accelerating-power coordinates needs the rate of each machine's electrical power along the run, which the trace does not record; it is not implemented (docs/theory.md §9)"
+    )]
+    AcceleratingPowerLoop,
 }
 
 /// Relative tolerance of the inequality check: the terms are evaluated in

@@ -34,13 +34,13 @@ use crate::design_file::{
     ControlLoop, DerivedLaw, DesignFile, DesignFileError, DesignedLoop, LoopModel, PAPER_EXCITATION,
     PAPER_STEAM_VALVE, Table1,
 };
-use crate::models::{Excitation, SteamValve};
+use crate::models::{Excitation, SteamValve, SteamValveAccel};
 use crate::number::Num;
 use crate::plant::generator::Generator;
 use crate::plant::{
-    ConstantCommand, Evaluation, ExcitationAdapter, FieldController, FieldInput, MachineControl, MachineData,
-    MachineOperatingPoint, OffsetField, OperatingPoint, Plant, TurbineInput, ValveAdapter, VoltageTrim,
-    linear_excitation_law,
+    AcceleratingValveAdapter, ConstantCommand, Evaluation, ExcitationAdapter, FieldController, FieldInput,
+    MachineControl, MachineData, MachineOperatingPoint, OffsetField, OperatingPoint, Plant, TurbineInput,
+    ValveAdapter, VoltageTrim, linear_excitation_law,
 };
 
 /// Why a design cannot be put on a plant.
@@ -79,6 +79,10 @@ pub enum ControllerError {
         "machine `{name}` is a library generator ({model}): the steam-valve law drives the paper's turbine (4)–(5), which it does not have"
     )]
     SteamValveOnLibrary { name: String, model: String },
+    #[error(
+        "machine `{name}`: a steam_valve_accel design needs the valve stage's time constant (valve_lag) of every machine"
+    )]
+    MissingValveLag { name: String },
     #[error("the prefault network: {0}")]
     Network(String),
     #[error(
@@ -115,6 +119,9 @@ pub fn paper_design_file(control_loop: ControlLoop) -> Result<DesignFile, Design
     match control_loop {
         ControlLoop::Excitation => PAPER_EXCITATION.load(),
         ControlLoop::SteamValve => PAPER_STEAM_VALVE.load(),
+        ControlLoop::SteamValveAccel => Err(DesignFileError::NoPaperDesign {
+            control_loop: SteamValveAccel::NAME,
+        }),
     }
 }
 
@@ -207,15 +214,7 @@ pub fn derived_controls(
             }
         }
         DerivedLaw::SteamValve(d) => {
-            if let Some(&i) = placement
-                .iter()
-                .find(|&&i| !matches!(plant.generators()[i], Generator::Paper))
-            {
-                return Err(ControllerError::SteamValveOnLibrary {
-                    name: plant.machines()[i].name.clone(),
-                    model: plant.generators()[i].describe(),
-                });
-            }
+            paper_turbines(plant, &placement)?;
             for (&i, controller) in placement.iter().zip(&d.controllers) {
                 let law = controller.clone();
                 let adapter =
@@ -223,8 +222,43 @@ pub fn derived_controls(
                 controls[i] = MachineControl::steam_valve(Box::new(adapter), evaluation);
             }
         }
+        DerivedLaw::SteamValveAccel(d) => {
+            paper_turbines(plant, &placement)?;
+            for ((&i, controller), row) in placement.iter().zip(&d.controllers).zip(&design.file.machines) {
+                let law = controller.clone();
+                let law = Box::new(move |x: &[f64; 3]| law.control(x));
+                // The design file's check makes every row of this loop carry its valve lag.
+                let valve_lag = row.valve_lag.ok_or_else(|| ControllerError::MissingValveLag {
+                    name: row.name.clone(),
+                })?;
+                let m = &plant.machines()[i];
+                let adapter =
+                    AcceleratingValveAdapter::new(law, m, &op.machines[i], plant.omega0(), valve_lag);
+                let adapter = match row.own_susceptance {
+                    Some(b) => adapter.cancelling_own_speed(b),
+                    None => adapter,
+                };
+                controls[i] = MachineControl::steam_valve(Box::new(adapter), evaluation);
+            }
+        }
     }
     Ok(controls)
+}
+
+/// A valve law drives the turbine-governor (4)–(5) of the paper's machine: an error naming
+/// the first machine of `placement` that is a library generator (its governor is another
+/// model).
+fn paper_turbines(plant: &Plant, placement: &[usize]) -> Result<(), ControllerError> {
+    match placement
+        .iter()
+        .find(|&&i| !matches!(plant.generators()[i], Generator::Paper))
+    {
+        Some(&i) => Err(ControllerError::SteamValveOnLibrary {
+            name: plant.machines()[i].name.clone(),
+            model: plant.generators()[i].describe(),
+        }),
+        None => Ok(()),
+    }
 }
 
 /// The voltage loop around the derived excitation law ([`VoltageTrim`], `docs/theory.md` §8):
@@ -432,6 +466,7 @@ fn check_parameters(file: &DesignFile, plant: &Plant, placement: &[usize]) -> Re
     let columns = match file.control_loop {
         ControlLoop::Excitation => Excitation::COLUMNS,
         ControlLoop::SteamValve => SteamValve::COLUMNS,
+        ControlLoop::SteamValveAccel => SteamValveAccel::COLUMNS,
     };
     for (row, &i) in file.machines.iter().zip(placement) {
         let machine = &plant.machines()[i];

@@ -136,6 +136,7 @@ pub fn check_dissipation<M: Model>(
 use systems::models::excitation::{self, Excitation, ExcitationBounds, ExcitationParams};
 use systems::models::reheat::{self, ReheatSteamValveBounds, ReheatSteamValveParams};
 use systems::models::steam_valve::{self, SteamValveBounds, SteamValveParams};
+use systems::models::steam_valve_accel::{SteamValveAccelBounds, SteamValveAccelParams};
 
 /// ω0 of Table 1.
 pub const OMEGA0: f64 = 314.159;
@@ -227,6 +228,31 @@ pub fn steam_valve_n(n: usize) -> Vec<(SteamValveParams, Design, SteamValveBound
                 steam_valve::paper_design(),
                 SteamValveBounds {
                     g_sin: vec![1.4 * s; n],
+                },
+            )
+        })
+        .collect()
+}
+
+/// The valve loop in accelerating-power coordinates (docs/theory.md §9) on the steam-valve
+/// machines: the excitation loop's constants of Section 5.1 (r = 1 like it), a sin and a
+/// linear term on every machine.
+pub fn steam_valve_accel_n(n: usize) -> Vec<(SteamValveAccelParams, Design, SteamValveAccelBounds)> {
+    steam_valve_n(n)
+        .into_iter()
+        .map(|(p, _, b)| {
+            (
+                SteamValveAccelParams {
+                    h: p.h,
+                    damping: p.damping,
+                    omega0: p.omega0,
+                    t_m: p.t_m,
+                    k_m: p.k_m,
+                },
+                excitation::paper_design(),
+                SteamValveAccelBounds {
+                    h_sin: b.g_sin.iter().map(|g| g / p.t_m).collect(),
+                    h_lin: b.g_sin,
                 },
             )
         })

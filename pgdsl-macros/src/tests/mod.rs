@@ -241,6 +241,7 @@ const MODEL_OPS: &[(&str, Ops, usize)] = &[
     ("Excitation", (448, 71, 5), 132),
     ("ReheatSteamValve", (6469, 931, 348), 282),
     ("SteamValve", (2456, 332, 133), 134),
+    ("SteamValveAccel", (464, 75, 5), 140),
     ("ChainR1", (629, 63, 33), 40),
     ("ChainR2", (795, 117, 58), 114),
     ("ChainR3", (2606, 336, 97), 281),

@@ -185,6 +185,7 @@ pub fn certify(
             certificate::excitation(&plant, op, d, &placement, &own, trace, disturbance)
         }
         DerivedLaw::SteamValve(d) => certificate::steam_valve(&plant, op, d, &placement, trace, disturbance),
+        DerivedLaw::SteamValveAccel(_) => Err(CertificateError::AcceleratingPowerLoop),
     };
     let mu_paper = design.solution().mu.paper;
     let cert = cert.map_err(fail)?;

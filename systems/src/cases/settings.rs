@@ -6,7 +6,7 @@
 use serde::Serialize;
 
 use crate::controllers::{EXCITATION_EVALUATION, ParameterCheck, STEAM_VALVE_EVALUATION, VoltageLoop};
-use crate::design_file::{ControlLoop, DesignFile};
+use crate::design_file::{ControlLoop, DesignFile, loop_name};
 use crate::plant::Evaluation;
 
 /// One way of driving the machines' inputs.
@@ -91,6 +91,9 @@ impl ControllerKind {
                 format!("derived law (49) via (62){sampling}")
             }
             (ControllerKind::Derived, ControlLoop::SteamValve) => format!("derived law (84){sampling}"),
+            (ControllerKind::Derived, ControlLoop::SteamValveAccel) => {
+                format!("derived law, accelerating-power coordinates{sampling}")
+            }
             (ControllerKind::DerivedIdeal, _) => {
                 "derived law (84), unlimited valve, continuous (paper's idealization)".into()
             }
@@ -127,12 +130,13 @@ impl ControllerKind {
                 "\"standard\" runs the network's own controls: it needs a [network] scenario whose .dyr file has exciters or governors"
                     .into(),
             ),
-            (ControllerKind::Derived, ControlLoop::SteamValve) if library => Some(
+            (ControllerKind::Derived, ControlLoop::SteamValve | ControlLoop::SteamValveAccel) if library => Some(
                 "the steam-valve law drives the paper's turbine (4)–(5); this scenario's machines are library models with their own governors (set [network] machines = \"paper\")".into(),
             ),
-            (ControllerKind::Printed94, ControlLoop::SteamValve) => {
-                Some("\"printed94\" is an excitation law (the case's control_loop is steam_valve)".into())
-            }
+            (ControllerKind::Printed94, ControlLoop::SteamValve | ControlLoop::SteamValveAccel) => Some(format!(
+                "\"printed94\" is an excitation law (the case's control_loop is {})",
+                loop_name(control_loop)
+            )),
             (ControllerKind::Printed94, _) => match design.printed_gains() {
                 None => Some(format!(
                     "\"printed94\" runs the gains the design file prints, and {} prints none for some machine ([machines.printed] gains)",
@@ -182,7 +186,7 @@ impl ControllerSettings {
             run: vec![ControllerKind::Derived, ControllerKind::OpenLoop],
             evaluation: match control_loop {
                 ControlLoop::Excitation => EXCITATION_EVALUATION,
-                ControlLoop::SteamValve => STEAM_VALVE_EVALUATION,
+                ControlLoop::SteamValve | ControlLoop::SteamValveAccel => STEAM_VALVE_EVALUATION,
             },
             design,
             parameter_check: ParameterCheck::Exact,

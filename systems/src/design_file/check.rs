@@ -256,6 +256,7 @@ impl Check {
             let printed = self.printed(k, &m.printed, info, control_loop)?;
             let own_susceptance =
                 self.own_susceptance(&key("own_susceptance"), m.own_susceptance, method, control_loop)?;
+            let valve_lag = self.valve_lag(&key("valve_lag"), m.valve_lag, control_loop)?;
             machines.push(Machine {
                 name: m.name.clone(),
                 table1,
@@ -263,6 +264,7 @@ impl Check {
                 design,
                 printed,
                 own_susceptance,
+                valve_lag,
             });
         }
         Ok(DesignFile {
@@ -276,9 +278,9 @@ impl Check {
         })
     }
 
-    /// `own_susceptance`: required of every machine of a practical excitation design (the
-    /// adapter cancels its own-speed term with it), refused elsewhere, where nothing would
-    /// read it.
+    /// `own_susceptance`: required of every machine of a practical design of a loop that
+    /// cancels the own-speed term (excitation, `steam_valve_accel`; the adapter cancels it
+    /// with this `B_ii`), refused elsewhere, where nothing would read it.
     fn own_susceptance(
         &self,
         key: &str,
@@ -286,16 +288,43 @@ impl Check {
         method: DesignMethod,
         control_loop: ControlLoop,
     ) -> Result<Option<f64>, DesignFileError> {
-        let needed = method == DesignMethod::Practical && control_loop == ControlLoop::Excitation;
+        let needed = method == DesignMethod::Practical
+            && matches!(
+                control_loop,
+                ControlLoop::Excitation | ControlLoop::SteamValveAccel
+            );
         match (value, needed) {
             (Some(v), true) => Ok(Some(self.range(key, v, true, "finite")?)),
             (None, true) => Err(self.invalid(
                 key,
-                "missing: a practical excitation design cancels each machine's own-speed term with its B_ii (pgdsl design --network --method practical writes it)",
+                "missing: a practical design cancels each machine's own-speed term with its B_ii (pgdsl design --network --method practical writes it)",
             )),
             (Some(_), false) => Err(self.invalid(
                 key,
-                "only a practical excitation design (method = \"practical\", control_loop = \"excitation\") cancels the own-speed term; this file would never read it",
+                "only a practical excitation or steam_valve_accel design (method = \"practical\") cancels the own-speed term; this file would never read it",
+            )),
+            (None, false) => Ok(None),
+        }
+    }
+
+    /// `valve_lag`: the time constant `T_f` (s) the valve stage gives the valve
+    /// (`docs/theory.md` §9); required of every machine of a `steam_valve_accel` design,
+    /// refused elsewhere.
+    fn valve_lag(
+        &self,
+        key: &str,
+        value: Option<f64>,
+        control_loop: ControlLoop,
+    ) -> Result<Option<f64>, DesignFileError> {
+        match (value, control_loop == ControlLoop::SteamValveAccel) {
+            (Some(v), true) => Ok(Some(self.range(key, v, v.is_finite() && v > 0.0, "finite and > 0 (s)")?)),
+            (None, true) => Err(self.invalid(
+                key,
+                "missing: the steam_valve_accel loop drives the valve as a first-order lag of this time constant T_f (s) toward the law's opening",
+            )),
+            (Some(_), false) => Err(self.invalid(
+                key,
+                "only a steam_valve_accel design has a valve stage; this file would never read it",
             )),
             (None, false) => Ok(None),
         }

@@ -29,6 +29,10 @@ pub enum DesignFileError {
         line: Option<usize>,
         hint: String,
     },
+    #[error(
+        "the paper designs no `{control_loop}` loop: it is the practical method's (docs/theory.md §9); name a design file written by `pgdsl design --network … --loop {control_loop}`"
+    )]
+    NoPaperDesign { control_loop: &'static str },
     #[error("{}: `control_loop`: unknown loop \"{name}\" (known loops: {known})", file.display())]
     UnknownLoop {
         file: PathBuf,
@@ -101,7 +105,7 @@ impl DesignFileError {
             | OutOfRange { key, .. }
             | Invalid { key, .. } => Some(key),
             UnknownLoop { .. } => Some("control_loop"),
-            Io { .. } | Syntax { .. } | Design { .. } => None,
+            Io { .. } | Syntax { .. } | Design { .. } | NoPaperDesign { .. } => None,
         }
     }
 }

@@ -12,6 +12,9 @@ pub enum ControlLoop {
     Excitation,
     /// The steam valve, model (63) (Section 4.2).
     SteamValve,
+    /// The steam valve in accelerating-power coordinates (`docs/theory.md` §9): model (63)
+    /// with `P_a = P_m − P_e` for `ΔP_m`, the practical method's valve loop.
+    SteamValveAccel,
 }
 
 impl ControlLoop {
@@ -20,8 +23,13 @@ impl ControlLoop {
     pub fn time_on_input_limit(self, m: &MachineMetrics) -> f64 {
         match self {
             ControlLoop::Excitation => m.time_on_field_limit,
-            ControlLoop::SteamValve => m.time_on_valve_position_limit,
+            ControlLoop::SteamValve | ControlLoop::SteamValveAccel => m.time_on_valve_position_limit,
         }
+    }
+
+    /// Whether the loop drives the steam valve (the governor's load reference).
+    pub fn drives_valve(self) -> bool {
+        matches!(self, ControlLoop::SteamValve | ControlLoop::SteamValveAccel)
     }
 }
 
@@ -162,17 +170,56 @@ impl LoopModel for SteamValve {
     }
 }
 
+impl LoopModel for SteamValveAccel {
+    const NAME: &'static str = "steam_valve_accel";
+    const LOOP: ControlLoop = ControlLoop::SteamValveAccel;
+    const COLUMNS: &'static [&'static str] = SteamValve::COLUMNS;
+    fn params(row: &Table1, omega0: f64) -> Result<SteamValveAccelParams, &'static str> {
+        let p = SteamValve::params(row, omega0)?;
+        Ok(SteamValveAccelParams {
+            h: p.h,
+            damping: p.damping,
+            omega0: p.omega0,
+            t_m: p.t_m,
+            k_m: p.k_m,
+        })
+    }
+    fn bounds(coefficient: impl Fn(&str) -> Vec<f64>) -> SteamValveAccelBounds {
+        SteamValveAccelBounds {
+            h_sin: coefficient("h_sin"),
+            h_lin: coefficient("h_lin"),
+        }
+    }
+}
+
 /// The loops a file may name.
-pub(super) const LOOPS: [(&str, ControlLoop); 2] = [
+pub(super) const LOOPS: [(&str, ControlLoop); 3] = [
     (Excitation::NAME, ControlLoop::Excitation),
     (SteamValve::NAME, ControlLoop::SteamValve),
+    (SteamValveAccel::NAME, ControlLoop::SteamValveAccel),
 ];
+
+/// The loop a file, a scenario or a command line names, if it is one.
+pub fn loop_from_name(name: &str) -> Option<ControlLoop> {
+    LOOPS.iter().find(|(n, _)| *n == name).map(|&(_, l)| l)
+}
+
+/// The loops' names, quoted, for an error message: `"excitation", "steam_valve" or …`.
+pub fn loop_names() -> String {
+    let quoted: Vec<String> = LOOPS.iter().map(|(n, _)| format!("\"{n}\"")).collect();
+    match quoted.split_last() {
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    }
+}
 
 /// The name of a loop in a design file.
 pub fn loop_name(control_loop: ControlLoop) -> &'static str {
     match control_loop {
         ControlLoop::Excitation => Excitation::NAME,
         ControlLoop::SteamValve => SteamValve::NAME,
+        ControlLoop::SteamValveAccel => SteamValveAccel::NAME,
     }
 }
 
@@ -181,5 +228,6 @@ pub fn loop_info(control_loop: ControlLoop) -> &'static ModelInfo {
     match control_loop {
         ControlLoop::Excitation => &Excitation::INFO,
         ControlLoop::SteamValve => &SteamValve::INFO,
+        ControlLoop::SteamValveAccel => &SteamValveAccel::INFO,
     }
 }

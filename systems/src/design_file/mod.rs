@@ -6,7 +6,7 @@
 //! ([`PAPER_EXCITATION`], [`PAPER_STEAM_VALVE`]).
 //!
 //! ```toml
-//! control_loop = "excitation"        # or "steam_valve"
+//! control_loop = "excitation"        # or "steam_valve", "steam_valve_accel"
 //! method = "paper"                   # optional: or "practical" (docs/theory.md §7)
 //! omega0 = 314.159                   # ω0 (rad/s)
 //! title = "…"                        # optional
@@ -29,9 +29,10 @@
 //! t_d0 = 6.9                         # the ones it needs
 //! own_susceptance = -31.2            # method = "practical", excitation: B_ii of the design
 //!                                    # topology, whose own-speed term the adapter cancels
+//! valve_lag = 0.1                    # steam_valve_accel: the valve stage's T_f (s)
 //! [machines.bounds]                  # the loop's bound coefficients, entry j for subsystem j
 //! gamma1 = [0.7817, 0.7817]          # excitation (93): γ_i1j; steam valve (101): g_sin = g_ij
-//! gamma2 = [1.4, 1.4]                #                  γ_i2j
+//! gamma2 = [1.4, 1.4]                #                  γ_i2j; steam_valve_accel: h_sin, h_lin
 //! [machines.design]                  # optional per-machine overrides of [design]
 //! epsilon = 15.0
 //! [machines.printed]                 # optional: printed P_i and (linear loops) gains
@@ -53,7 +54,8 @@ use serde::Deserialize;
 use thiserror::Error;
 
 use crate::models::{
-    Excitation, ExcitationBounds, ExcitationParams, SteamValve, SteamValveBounds, SteamValveParams,
+    Excitation, ExcitationBounds, ExcitationParams, SteamValve, SteamValveAccel, SteamValveAccelBounds,
+    SteamValveAccelParams, SteamValveBounds, SteamValveParams,
 };
 
 mod check;
@@ -67,7 +69,7 @@ mod write;
 use check::*;
 pub use error::DesignFileError;
 use loops::*;
-pub use loops::{ControlLoop, LoopModel, Table1, loop_info, loop_name};
+pub use loops::{ControlLoop, LoopModel, Table1, loop_from_name, loop_info, loop_name, loop_names};
 use schema::*;
 
 /// A design file shipped in `data/design/`, embedded at compile time so that tests and the
@@ -129,8 +131,12 @@ pub struct Machine {
     pub design: Design,
     pub printed: PrintedMachine,
     /// The practical method's `B_ii` of the design topology (p.u.): the law's adapter cancels
-    /// the own-speed term `−E'_q² B_ii ω` with it (`docs/theory.md` §7). Excitation loop only.
+    /// the own-speed term `−E'_q² B_ii ω` with it (`docs/theory.md` §7, §9). Excitation and
+    /// `steam_valve_accel` loops only.
     pub own_susceptance: Option<f64>,
+    /// The valve stage's time constant `T_f` (s) of a `steam_valve_accel` design
+    /// (`docs/theory.md` §9).
+    pub valve_lag: Option<f64>,
 }
 
 /// How a design file's laws were made, and so how they act (`method = …`, default `paper`).
@@ -181,6 +187,7 @@ pub struct DesignedLoop {
 pub enum DerivedLaw {
     Excitation(Designed<Excitation>),
     SteamValve(Designed<SteamValve>),
+    SteamValveAccel(Designed<SteamValveAccel>),
 }
 
 impl DesignedLoop {
@@ -192,6 +199,7 @@ impl DesignedLoop {
         match &self.law {
             DerivedLaw::Excitation(d) => &d.solution,
             DerivedLaw::SteamValve(d) => &d.solution,
+            DerivedLaw::SteamValveAccel(d) => &d.solution,
         }
     }
 
@@ -199,6 +207,7 @@ impl DesignedLoop {
         match &self.law {
             DerivedLaw::Excitation(d) => &d.plans,
             DerivedLaw::SteamValve(d) => &d.plans,
+            DerivedLaw::SteamValveAccel(d) => &d.plans,
         }
     }
 
@@ -207,6 +216,7 @@ impl DesignedLoop {
         match &self.law {
             DerivedLaw::Excitation(d) => d.controllers.iter().map(|c| c as &dyn Subsystem).collect(),
             DerivedLaw::SteamValve(d) => d.controllers.iter().map(|c| c as &dyn Subsystem).collect(),
+            DerivedLaw::SteamValveAccel(d) => d.controllers.iter().map(|c| c as &dyn Subsystem).collect(),
         }
     }
 
@@ -214,7 +224,7 @@ impl DesignedLoop {
     pub fn excitation(&self) -> Option<&Designed<Excitation>> {
         match &self.law {
             DerivedLaw::Excitation(d) => Some(d),
-            DerivedLaw::SteamValve(_) => None,
+            DerivedLaw::SteamValve(_) | DerivedLaw::SteamValveAccel(_) => None,
         }
     }
 
@@ -222,7 +232,15 @@ impl DesignedLoop {
     pub fn steam_valve(&self) -> Option<&Designed<SteamValve>> {
         match &self.law {
             DerivedLaw::SteamValve(d) => Some(d),
-            DerivedLaw::Excitation(_) => None,
+            DerivedLaw::Excitation(_) | DerivedLaw::SteamValveAccel(_) => None,
+        }
+    }
+
+    /// The steam-valve design in accelerating-power coordinates, if this is one.
+    pub fn steam_valve_accel(&self) -> Option<&Designed<SteamValveAccel>> {
+        match &self.law {
+            DerivedLaw::SteamValveAccel(d) => Some(d),
+            DerivedLaw::Excitation(_) | DerivedLaw::SteamValve(_) => None,
         }
     }
 
@@ -231,6 +249,7 @@ impl DesignedLoop {
         match &self.law {
             DerivedLaw::Excitation(_) => Excitation::OPS,
             DerivedLaw::SteamValve(_) => SteamValve::OPS,
+            DerivedLaw::SteamValveAccel(_) => SteamValveAccel::OPS,
         }
     }
 }
@@ -254,6 +273,7 @@ impl DesignFile {
         match file.control_loop {
             ControlLoop::Excitation => file.inputs::<Excitation>().map(drop)?,
             ControlLoop::SteamValve => file.inputs::<SteamValve>().map(drop)?,
+            ControlLoop::SteamValveAccel => file.inputs::<SteamValveAccel>().map(drop)?,
         }
         Ok(file)
     }
@@ -335,6 +355,7 @@ impl DesignFile {
         let law = match self.control_loop {
             ControlLoop::Excitation => DerivedLaw::Excitation(self.interconnect()?),
             ControlLoop::SteamValve => DerivedLaw::SteamValve(self.interconnect()?),
+            ControlLoop::SteamValveAccel => DerivedLaw::SteamValveAccel(self.interconnect()?),
         };
         Ok(DesignedLoop {
             file: self.clone(),

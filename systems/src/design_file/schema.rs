@@ -55,6 +55,7 @@ pub(super) struct RawMachine {
     pub(super) k_e: Option<f64>,
     pub(super) k_c: Option<f64>,
     pub(super) own_susceptance: Option<f64>,
+    pub(super) valve_lag: Option<f64>,
     #[serde(default)]
     pub(super) bounds: BTreeMap<String, Vec<f64>>,
     #[serde(default)]

@@ -410,3 +410,57 @@ fn the_practical_method_needs_every_machines_own_susceptance_and_nothing_else_ta
         DesignMethod::Practical
     );
 }
+
+/// `steam_valve_accel` (docs/theory.md §9): every machine needs its valve stage's `valve_lag`,
+/// positive; a practical design also its `own_susceptance`; no other loop takes a valve lag;
+/// the writer gives the file back, and the loop is named in the list of known loops.
+#[test]
+fn the_accelerating_power_valve_loop_needs_its_valve_lag_and_nothing_else_takes_one() {
+    let reference = Reference {
+        path: "data/design/npcc_practical_valve.toml",
+        text: include_str!("../../../data/design/npcc_practical_valve.toml"),
+    };
+    let shipped = reference.load().unwrap();
+    assert_eq!(shipped.control_loop, ControlLoop::SteamValveAccel);
+    assert!(
+        shipped
+            .machines
+            .iter()
+            .all(|m| m.valve_lag.is_some_and(|t| t > 0.0))
+    );
+    assert!(shipped.machines.iter().all(|m| m.own_susceptance.is_some()));
+    let text = shipped.to_toml(&[]);
+    let parse = |text: &str| DesignFile::parse(text, reference.path).map_err(|e| e.to_string());
+    assert_eq!(parse(&text).unwrap(), shipped);
+    let lag_line = format!("valve_lag = {:?}\n", shipped.machines[0].valve_lag.unwrap());
+    let missing = parse(&text.replacen(&lag_line, "", 1)).unwrap_err();
+    assert!(
+        missing.contains("machines[0].valve_lag") && missing.contains("missing"),
+        "{missing}"
+    );
+    let zero = parse(&text.replacen(&lag_line, "valve_lag = 0.0\n", 1)).unwrap_err();
+    assert!(
+        zero.contains("machines[0].valve_lag") && zero.contains("> 0"),
+        "{zero}"
+    );
+    let own = format!(
+        "own_susceptance = {:?}\n",
+        shipped.machines[0].own_susceptance.unwrap()
+    );
+    let no_own = parse(&text.replacen(&own, "", 1)).unwrap_err();
+    assert!(no_own.contains("machines[0].own_susceptance"), "{no_own}");
+    let valve = message(&edited("name = \"gen1\"", "name = \"gen1\"\nvalve_lag = 0.1").unwrap_err());
+    assert!(valve.contains("would never read it"), "{valve}");
+    assert_eq!(
+        loop_from_name("steam_valve_accel"),
+        Some(ControlLoop::SteamValveAccel)
+    );
+    assert_eq!(loop_from_name("governor"), None);
+    assert_eq!(
+        loop_names(),
+        "\"excitation\", \"steam_valve\" or \"steam_valve_accel\""
+    );
+    let unknown =
+        message(&edited("control_loop = \"excitation\"", "control_loop = \"governor\"").unwrap_err());
+    assert!(unknown.contains("steam_valve_accel"), "{unknown}");
+}

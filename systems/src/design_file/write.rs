@@ -44,6 +44,9 @@ impl DesignFile {
             if let Some(b) = m.own_susceptance {
                 let _ = writeln!(s, "own_susceptance = {b:?}");
             }
+            if let Some(t) = m.valve_lag {
+                let _ = writeln!(s, "valve_lag = {t:?}");
+            }
             if !m.bounds.is_empty() {
                 s.push_str("[machines.bounds]\n");
                 for (name, values) in &m.bounds {

@@ -5,8 +5,10 @@
 pub mod excitation;
 pub mod reheat;
 pub mod steam_valve;
+pub mod steam_valve_accel;
 pub mod synthetic;
 
 pub use excitation::{Excitation, ExcitationBounds, ExcitationParams};
 pub use reheat::{ReheatSteamValve, ReheatSteamValveBounds, ReheatSteamValveParams};
 pub use steam_valve::{SteamValve, SteamValveBounds, SteamValveParams};
+pub use steam_valve_accel::{SteamValveAccel, SteamValveAccelBounds, SteamValveAccelParams};

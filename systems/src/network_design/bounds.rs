@@ -311,6 +311,35 @@ pub struct SubsystemBounds {
     pub g_sin: Vec<f64>,
 }
 
+impl SubsystemBounds {
+    /// The bound of the valve loop in accelerating-power coordinates (`docs/theory.md` §9),
+    /// `(h_sin, h_lin)`, for subsystem `i` with turbine time constant `t_m`. Its
+    /// interconnection is `h_i = −(P_ei − P_mi0)/T_mi − P_ei'`, and with E'_q held
+    ///
+    /// ```text
+    /// P_ei' = −(Q_ei + E'_qi² B_ii) ω_i + Σ_{j≠i} E'_qi E'_qj (G_ij sin δ_ij − B_ij cos δ_ij) ω_j
+    /// ```
+    ///
+    /// - `OwnSpeed::Bounded`: the first part is (25) over `T_mi`, and `|∂P_ei/∂δ_ij| ≤ P_ij`
+    ///   (18) puts the coefficients of (25) on the speeds: `h_sin_j = g_ij / T_mi`,
+    ///   `h_lin_j = g_ij` (`g_ii = Σ_{j≠i} g_ij`).
+    /// - `OwnSpeed::Cancelled`: the adapter cancels both local parts, `(P_ei − P_mi0)/T_mi`
+    ///   and `(Q_ei + E'_qi² B_ii,intact) ω_i`, measured at the machine. What is left is
+    ///   `E'_qi² (B_ii − B_ii,intact) ω_i` and the other machines' speeds: `h_sin = 0`,
+    ///   `h_lin_i = Q_ii` (the change of the driving point over the topologies, as in the
+    ///   excitation loop), `h_lin_j = g_ij` (j ≠ i).
+    pub fn accelerating_power(&self, i: usize, t_m: f64, own_speed: OwnSpeed) -> (Vec<f64>, Vec<f64>) {
+        match own_speed {
+            OwnSpeed::Bounded => (self.g_sin.iter().map(|g| g / t_m).collect(), self.g_sin.clone()),
+            OwnSpeed::Cancelled => {
+                let mut h_lin = self.g_sin.clone();
+                h_lin[i] = self.gamma2[i];
+                (vec![0.0; h_lin.len()], h_lin)
+            }
+        }
+    }
+}
+
 /// The exchange bounds (18) of every pair: `(P_ij, Q_ij)`, row i for subsystem i. Stated: the
 /// row's `|P_ei|max`, `|Q_ei|max` for every j; computed: `E'_qi,max E'_qj,max |Y_ij|` from
 /// `coupling` with `E'_q` at its maximum (`e_q0[i]`: subsystem i's operating-point `E'_q0`).

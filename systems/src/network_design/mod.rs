@@ -37,6 +37,11 @@ pub struct NetworkDesignOptions {
     /// Machines to design, by name (`"30_1"`); `None`: every machine that can carry the loop.
     pub machines: Option<Vec<String>>,
     pub method: Method,
+    /// The valve stage's time constant `T_f` (s) of a `steam_valve_accel` design
+    /// (`docs/theory.md` §9); `None`: each machine's own servo time constant `T_e`, so that
+    /// the stage only cancels the droop and the servo keeps its speed. Unused by the other
+    /// loops.
+    pub valve_lag: Option<f64>,
 }
 
 /// How the design constants are set (`docs/theory.md` §7).
@@ -59,10 +64,13 @@ impl Method {
     }
 
     /// What the design does with the own-speed term: the practical method cancels it in the
-    /// excitation loop (the steam-valve loop has none).
+    /// excitation loop and, with the electrical power's deviation, in the valve loop in
+    /// accelerating-power coordinates (the paper's steam-valve loop has none).
     pub fn own_speed(self, control_loop: ControlLoop) -> bounds::OwnSpeed {
         match (self, control_loop) {
-            (Method::Practical { .. }, ControlLoop::Excitation) => bounds::OwnSpeed::Cancelled,
+            (Method::Practical { .. }, ControlLoop::Excitation | ControlLoop::SteamValveAccel) => {
+                bounds::OwnSpeed::Cancelled
+            }
             _ => bounds::OwnSpeed::Bounded,
         }
     }
@@ -86,6 +94,7 @@ impl NetworkDesignOptions {
             constants: None,
             machines: None,
             method: Method::Paper,
+            valve_lag: None,
         }
     }
 }
@@ -175,6 +184,13 @@ pub enum NetworkDesignError {
         control_loop: &'static str,
         excluded: String,
     },
+    #[error(
+        "the valve lag T_f = {} s: only the steam_valve_accel loop has a valve stage (this design is {control_loop})",
+        crate::number::Num(*value)
+    )]
+    ValveLagUnused { value: f64, control_loop: &'static str },
+    #[error("the valve lag T_f = {} s: need a finite time constant > 0", crate::number::Num(*value))]
+    ValveLag { value: f64 },
 }
 
 /// Why machine `model`/`has_turbine` cannot carry `control_loop`, if it cannot.
@@ -182,7 +198,7 @@ fn unfit(control_loop: ControlLoop, model: &MachineModel, has_turbine: bool) -> 
     match control_loop {
         ControlLoop::Excitation => matches!(model, MachineModel::Classical)
             .then_some("a classical machine (GENCLS) has no field dynamics: E'_q is held"),
-        ControlLoop::SteamValve => {
+        ControlLoop::SteamValve | ControlLoop::SteamValveAccel => {
             (!has_turbine).then_some("no governor record (TGOV1 or IEEEG1): no turbine model")
         }
     }
@@ -195,6 +211,17 @@ pub fn design_network(
 ) -> Result<NetworkDesign, NetworkDesignError> {
     let network = imported.network_file.clone();
     let control_loop = options.control_loop;
+    if let Some(value) = options.valve_lag {
+        if control_loop != ControlLoop::SteamValveAccel {
+            return Err(NetworkDesignError::ValveLagUnused {
+                value,
+                control_loop: loop_name(control_loop),
+            });
+        }
+        if !(value.is_finite() && value > 0.0) {
+            return Err(NetworkDesignError::ValveLag { value });
+        }
+    }
     let plant = &imported.plant;
     let op = imported.initialize()?;
     // The plant's machines in order, with the reduced machine data they came from.
@@ -304,14 +331,16 @@ pub fn design_network(
         .enumerate()
         .map(|(subsystem, (&k, b))| {
             let data = &plant.machines()[k];
-            let named: Vec<(&str, &Vec<f64>)> = match control_loop {
-                ControlLoop::Excitation => vec![("gamma1", &b.gamma1), ("gamma2", &b.gamma2)],
-                ControlLoop::SteamValve => vec![("g_sin", &b.g_sin)],
+            let named: Vec<(&str, Vec<f64>)> = match control_loop {
+                ControlLoop::Excitation => vec![("gamma1", b.gamma1.clone()), ("gamma2", b.gamma2.clone())],
+                ControlLoop::SteamValve => vec![("g_sin", b.g_sin.clone())],
+                ControlLoop::SteamValveAccel => {
+                    let (h_sin, h_lin) = b.accelerating_power(subsystem, data.t_m, a.own_speed);
+                    vec![("h_sin", h_sin), ("h_lin", h_lin)]
+                }
             };
-            let bounds: BTreeMap<String, Vec<f64>> = named
-                .into_iter()
-                .map(|(n, v)| (n.to_string(), v.clone()))
-                .collect();
+            let bounds: BTreeMap<String, Vec<f64>> =
+                named.into_iter().map(|(n, v)| (n.to_string(), v)).collect();
             Machine {
                 name: data.name.clone(),
                 table1: Table1::from(data),
@@ -319,6 +348,8 @@ pub fn design_network(
                 design: design.clone(),
                 printed: Default::default(),
                 own_susceptance: own_susceptance(subsystem),
+                valve_lag: (control_loop == ControlLoop::SteamValveAccel)
+                    .then_some(options.valve_lag.unwrap_or(data.t_e)),
             }
         })
         .collect();
@@ -383,10 +414,17 @@ pub fn design_network(
     })
 }
 
-/// The paper's shared design constants of `control_loop` (Section 5.1 or 5.2).
+/// The paper's shared design constants of `control_loop` (Section 5.1 or 5.2; the valve loop
+/// in accelerating-power coordinates starts from the valve's, 5.2).
 pub fn paper_constants(control_loop: ControlLoop) -> Result<Design, DesignFileError> {
-    let file = crate::controllers::paper_design_file(control_loop)?;
-    Ok(file.machines[0].design.clone())
+    let paper_loop = match control_loop {
+        ControlLoop::SteamValveAccel => ControlLoop::SteamValve,
+        other => other,
+    };
+    let file = crate::controllers::paper_design_file(paper_loop)?;
+    let mut design = file.machines[0].design.clone();
+    design.c.truncate(crate::design_file::loop_info(control_loop).r);
+    Ok(design)
 }
 
 impl NetworkDesign {
@@ -420,14 +458,26 @@ impl NetworkDesign {
             }
             Exchange::Stated { .. } => lines.push("  (18) |P_e|max, |Q_e|max stated per machine".into()),
         }
-        if a.own_speed == bounds::OwnSpeed::Cancelled {
-            lines.push("  own-speed term -E'_qi^2 B_ii w_i: cancelled by the adapter with the intact network's B_ii (own_susceptance); Q_ii = E'_qi,max^2 max |Y_ii - Y_ii,intact| bounds what is left".into());
+        let control_loop = self.file.control_loop;
+        let cancelled = a.own_speed == bounds::OwnSpeed::Cancelled;
+        match (control_loop, cancelled) {
+            (ControlLoop::Excitation, true) => lines.push("  own-speed term -E'_qi^2 B_ii w_i: cancelled by the adapter with the intact network's B_ii (own_susceptance); Q_ii = E'_qi,max^2 max |Y_ii - Y_ii,intact| bounds what is left".into()),
+            (ControlLoop::SteamValveAccel, true) => lines.push("  h_i = -(P_ei - P_mi0)/T_mi - P_ei' (docs/theory.md §9), E'_q held: its local parts (P_ei - P_mi0)/T_mi and (Q_ei + E'_qi^2 B_ii) w_i cancelled by the adapter with the intact network's B_ii (own_susceptance); h_lin_ii = E'_qi,max^2 max |Y_ii - Y_ii,intact|, h_lin_ij = P_ij bound what is left".into()),
+            (ControlLoop::SteamValveAccel, false) => lines.push("  h_i = -(P_ei - P_mi0)/T_mi - P_ei' (docs/theory.md §9), E'_q held: h_sin_ij = g_ij / T_mi, h_lin_ij = g_ij".into()),
+            _ => {}
         }
-        lines.push(format!(
-            "  (19) field ceiling {} x E_q, |T'd0|min = (1 - {}) T'd0",
-            a.field_ceiling, a.t_d0_uncertainty
-        ));
-        lines.push("  (20) |sin d_ij| <= |sin d_i| + |sin d_j|".into());
+        if control_loop == ControlLoop::Excitation {
+            lines.push(format!(
+                "  (19) field ceiling {} x E_q, |T'd0|min = (1 - {}) T'd0",
+                a.field_ceiling, a.t_d0_uncertainty
+            ));
+        }
+        if !(control_loop == ControlLoop::SteamValveAccel && cancelled) {
+            lines.push("  (20) |sin d_ij| <= |sin d_i| + |sin d_j|".into());
+        }
+        if control_loop == ControlLoop::SteamValveAccel {
+            lines.push("Valve stage (docs/theory.md §9): P_c = P_c0 + dX_e + K_e w/(R w0) + (T_e/T_f)(x_e* - dX_e), T_f = valve_lag of each machine".into());
+        }
         match &self.chosen {
             None => lines.push("Method: paper (the shared design constants as given)".into()),
             Some(c) => lines.push(format!(

@@ -12,10 +12,11 @@ use std::path::Path;
 
 pub(crate) use settings::{resolve, select};
 
-use super::case::{Case, ControlLoop, FaultSequence, ImportedNetwork, LineReading};
+use super::case::{Case, FaultSequence, ImportedNetwork, LineReading};
 use super::error::CaseError;
 use super::file::{CaseFile, OneOrMany};
 use super::settings::ControllerKind;
+use crate::design_file::{loop_from_name, loop_names};
 use crate::number::Num;
 use crate::plant::generator::Generator;
 use crate::plant::{Disturbance, MachineData, Network, Setpoint, TerminalState};
@@ -179,15 +180,11 @@ impl Loader<'_> {
         if let Some(problem) = not_a_file_stem(&f.name) {
             return Err(self.invalid("name", problem));
         }
-        let control_loop = match f.control_loop.as_str() {
-            "excitation" => ControlLoop::Excitation,
-            "steam_valve" => ControlLoop::SteamValve,
-            other => {
-                return Err(self.invalid(
-                    "control_loop",
-                    format!("expected \"excitation\" or \"steam_valve\", got \"{other}\""),
-                ));
-            }
+        let Some(control_loop) = loop_from_name(&f.control_loop) else {
+            return Err(self.invalid(
+                "control_loop",
+                format!("expected {}, got \"{}\"", loop_names(), f.control_loop),
+            ));
         };
         let horizon = self.positive("horizon".into(), f.horizon)?;
         let parts = match &f.network {
