@@ -53,7 +53,8 @@ fn ranges(control_loop: ControlLoop) -> &'static [(f64, f64)] {
     match control_loop {
         ControlLoop::Excitation => &[(-1.5, 1.5), (-5.0, 5.0), (-1.0, 1.0)],
         ControlLoop::SteamValve => &[(-2.5, 2.5), (-3.0, 3.0), (0.0, 1.2), (0.0, 1.2)],
-        // No paper design and no peer code: the loop is not benchmarked here.
+        // The main loop below benchmarks the paper's two designs only (the peers have no
+        // code for this loop); its states are [δ − δ0, ω, P_a].
         ControlLoop::SteamValveAccel => &[(-2.5, 2.5), (-3.0, 3.0), (-1.0, 1.0)],
     }
 }

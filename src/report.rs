@@ -117,17 +117,17 @@ pub struct SubsystemReport {
 /// `P_c = P_c0 + ΔX_e + K_e ω/(R ω0) + (T_e/T_f)(x_e* − ΔX_e)`, `x_e*` the law plus, with the
 /// own-speed cancellation, `(P_e − P_m0)/K_m − (T_m/K_m)(Q_e + E'_q² B_ii) ω`. The last
 /// term's gain on ω depends on the operating point's `Q_e0`, `E'_q0` and is left out (it is
-/// `−(T_e/T_f)(T_m/K_m)` times the machine's synchronizing power `∂P_e/∂δ`, at most
-/// `Σ_j P_ij`); `None` for another loop or a row without the data.
+/// `+(T_e/T_f)(T_m/K_m)` times the machine's synchronizing power `∂P_e/∂δ = −(Q_e + E'_q²
+/// B_ii)`, at most `Σ_j P_ij` in size); `None` for another loop or a row without the data.
 fn valve_command_gains(m: &Machine, omega0: f64, gains: &Named) -> Option<Named> {
     let t = &m.table1;
     let (t_f, t_e, k_e, r, k_m) = (m.valve_lag?, t.t_e?, t.k_e?, t.r?, t.k_m?);
     let f = t_e / t_f;
-    let g = |k: usize| gains.0.get(k).map_or(0.0, |(_, v)| *v);
+    let g = |state: &str| gains.0.iter().find(|(k, _)| *k == state).map(|(_, v)| *v);
     let mut named = vec![
-        ("delta", f * g(0)),
-        ("omega", f * g(1) + k_e / (r * omega0)),
-        ("p_a", f * g(2)),
+        ("delta", f * g("delta")?),
+        ("omega", f * g("omega")? + k_e / (r * omega0)),
+        ("p_a", f * g("p_a")?),
         ("x_e", 1.0 - f),
     ];
     if m.own_susceptance.is_some() {
@@ -197,11 +197,11 @@ fn equations(control_loop: ControlLoop) -> Equations {
         },
         ControlLoop::SteamValveAccel => Equations {
             model: "(63) in accelerating-power coordinates, docs/theory.md §9",
-            states: "delta = δ − δ0 (rad), omega = ω (rad/s), p_a = P_m − P_e, x_e = X_e − X_e0 (p.u.); \
-                     u = P_c − P_c0",
+            states: "delta = δ − δ0 (rad), omega = ω (rad/s), p_a = P_m − P_e (p.u.); \
+                     u = x_e, the valve opening X_e − X_e0 (the valve stage gives P_c)",
             p: "(39)",
             phi: "(54)",
-            law: "(79), (84) with the network at level 1",
+            law: "§9",
         },
     }
 }

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use systems::analysis::{
     AnalysisError, CertificateSummary, Prepared, Run, certify, design, prepare, simulate_case, verdict_check,
 };
-use systems::cases::{Case, ControlLoop, ControllerKind, FaultPlace, LineReading};
+use systems::cases::{Case, ControllerKind, FaultPlace, LineReading};
 use systems::design_file::DesignedLoop;
 use systems::plant::OperatingPoint;
 
@@ -219,9 +219,9 @@ fn reading_figures(
         let fig = Figure {
             title: format!("{} — {} {}", case.title, fault_place(case), reading.name()),
             horizon: case.horizon,
-            control: match case.control_loop {
-                ControlLoop::Excitation => ControlSignal::FieldVoltage,
-                ControlLoop::SteamValve | ControlLoop::SteamValveAccel => ControlSignal::ValvePosition,
+            control: match case.control_loop.drives_valve() {
+                false => ControlSignal::FieldVoltage,
+                true => ControlSignal::ValvePosition,
             },
             runs: runs
                 .iter()

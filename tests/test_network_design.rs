@@ -103,7 +103,9 @@ fn the_shipped_designs_are_what_the_command_writes() {
         "--method",
         "practical",
         "--mu",
-        "0.063",
+        "0.253",
+        "--valve-lag",
+        "0.04",
     ];
     let designs: [(&str, Vec<&str>); 5] = [
         ("ieee39_excitation", IEEE39.to_vec()),
@@ -284,34 +286,61 @@ fn the_practical_designs_settle_with_gains_of_the_order_of_a_thousand() {
     }
 }
 
-/// The steam-valve loop in accelerating-power coordinates (docs/theory.md §9) on NPCC: a design
-/// for each of the 29 machines with a governor whose valve command has gains below 1e4
-/// (measured: at most 4.1e3, 133_1's speed gain), evaluated continuously on the paper's
-/// machines with their turbines, holds the fault that the governors' droop alone (26_1 lost
-/// at 8.9 s) and the held mechanical power (5.1 s) lose. The valve is on a stop most of the
-/// time (a relay: the turbines' 6 s lag cannot follow the swings, and the fields are held).
+/// The steam-valve loop in accelerating-power coordinates (docs/theory.md §9) on NPCC, a design
+/// for each of the 29 machines with a governor, evaluated continuously on the paper's machines
+/// and turbines, the valves driven as 0.04 s lags (slower, the law's loop is unstable):
+/// - on unlimited valves it holds and settles the fault that the governors' droop alone
+///   (26_1 lost at 8.9 s) and the held mechanical power (5.1 s) lose (measured: settled
+///   3.01 s, at most 5.3° from the prefault angles);
+/// - on the valves' stops it holds, but as a relay: it does not settle, and most valves sit on
+///   a stop for most of the run (measured: 26 of 29 for more than 5 of the 10 s);
+/// - the valve command's gains (the opening's times T_e/T_f, plus the droop) stay below 1e4 on
+///   the 24 machines with a 0.5 s servo (measured: at most 8.6e3) and reach 2.5e5 on the five
+///   whose servo is 10 s, which the stage speeds up 250 times.
 #[test]
-fn the_valve_design_in_accelerating_power_holds_npcc_with_gains_below_ten_thousand() {
+fn the_valve_design_in_accelerating_power_settles_npcc_on_unlimited_valves_and_is_a_relay_on_stops() {
     let scenario = "data/scenarios/npcc_practical_valve.toml";
     let (case, prepared, design, closed, open) = closed_and_open(scenario, true);
     let design = design.unwrap();
     assert_eq!(design.control_loop(), ControlLoop::SteamValveAccel);
     assert_eq!(design.file.machines.len(), 29);
+    assert_eq!(case.controller.evaluation, systems::plant::Evaluation::Continuous);
     let report = pgdsl_suite::report::DesignReport::new(&design.file).unwrap();
-    let largest = report
-        .subsystems
-        .iter()
-        .flat_map(|s| s.valve_command.as_ref().unwrap().0.iter().map(|(_, g)| g.abs()))
-        .fold(0.0, f64::max);
-    assert!(largest < 1e4, "largest valve-command gain {largest:e}");
+    for (s, m) in report.subsystems.iter().zip(&design.file.machines) {
+        let largest = (s.valve_command.as_ref().unwrap().0.iter())
+            .map(|(_, g)| g.abs())
+            .fold(0.0, f64::max);
+        match m.table1.t_e.unwrap() {
+            t_e if t_e <= 0.5 => assert!(largest < 1e4, "{}: {largest:e}", m.name),
+            _ => assert!(largest < 3e5, "{}: {largest:e}", m.name),
+        }
+    }
     assert!(!open.metrics.stable, "{}", open.metrics.verdict());
     let droop = simulate_case(&case, &prepared, ControllerKind::Droop, None, false).unwrap();
     assert!(!droop.metrics.stable, "{}", droop.metrics.verdict());
+    let ideal = simulate_case(
+        &case,
+        &prepared,
+        ControllerKind::DerivedIdeal,
+        Some(&design),
+        true,
+    )
+    .unwrap();
+    assert!(
+        ideal.metrics.settled,
+        "unlimited valves: {}",
+        ideal.metrics.verdict()
+    );
+    assert!(ideal.metrics.settling_time.unwrap() < 4.0);
     assert!(
         closed.metrics.stable && !closed.metrics.settled,
         "{}",
         closed.metrics.verdict()
     );
+    let on_stop = (closed.metrics.machines.iter())
+        .filter(|m| m.time_on_valve_position_limit > 5.0)
+        .count();
+    assert!(on_stop > 20, "{on_stop} valves on a stop for more than 5 s");
 }
 
 /// The voltage loop of the practical scenarios (docs/theory.md §8): on IEEE 39 after the bus-16

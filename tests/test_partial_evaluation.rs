@@ -15,7 +15,7 @@ use std::f64::consts::FRAC_PI_2;
 use pgdsl::{Designed, Model, Weighting};
 use rand::Rng;
 use systems::models::synthetic::*;
-use systems::models::{Excitation, ReheatSteamValve, SteamValve};
+use systems::models::{Excitation, ReheatSteamValve, SteamValve, SteamValveAccel};
 
 const TOL: f64 = 1e-13;
 const STATES: usize = 300;
@@ -165,6 +165,26 @@ fn steam_valve() {
             phi_d2 / phi_d2_readable,
             phi_d3 / phi_d3_readable
         ]
+    );
+}
+
+#[test]
+fn steam_valve_accel() {
+    agreement!(
+        SteamValveAccel,
+        steam_valve_accel_n(2),
+        seed = 4,
+        scales = (2.5, 1.0),
+        scalars = [
+            control / control_readable,
+            xi_star_1 / xi_star_1_readable,
+            storage / storage_readable
+        ],
+        arrays = [
+            grad_xi_star_1 / grad_xi_star_1_readable,
+            storage_gradient / storage_gradient_readable
+        ],
+        helpers = []
     );
 }
 

@@ -438,10 +438,12 @@ fn other_generators_drop_the_cached_reductions() {
 /// the valve unlimited, at random states:
 ///
 /// - it makes the servo a lag of `T_f` toward the opening: `ΔX_e' = (x_e* − ΔX_e)/T_f`;
-/// - with the valve at the opening, `P_a' = −P_a/T_m + (K_m/T_m) v + h` where, with every
-///   other machine at rest, `h = E'_qi² (B_ii − B_ii,intact) ω_i`: the local parts of the
-///   accelerating power's rate are gone, on the intact network entirely, on the fault-on
-///   network up to the change of the driving point. `dP_e/dt` is a Richardson-extrapolated
+/// - with the valve at the opening, `P_a' = −P_a/T_m + (K_m/T_m) v + h` where
+///   `h = E'_qi² (B_ii − B_ii,intact) ω_i − Σ_{j≠i} E'_qi E'_qj (G_ij sin δ_ij − B_ij cos δ_ij) ω_j`:
+///   the local parts of the accelerating power's rate are gone, on the intact network
+///   entirely, on the fault-on network up to the change of the driving point, and what is
+///   left is the other machines' speeds (the infinite bus has none), as the bound of
+///   `SubsystemBounds::accelerating_power` says. `dP_e/dt` is a Richardson-extrapolated
 ///   central difference of `P_e` along the plant's own right-hand side.
 #[test]
 fn the_valve_stage_lags_the_valve_and_cancels_the_local_power_rate() {
@@ -478,7 +480,6 @@ fn the_valve_stage_lags_the_valve_and_cancels_the_local_power_rate() {
             for _ in 0..5 {
                 let mut x = random_state(&mut rng, &op, 2);
                 let rest = 1 - moving;
-                x[rest * STATES_PER_MACHINE + 1] = 0.0;
                 x[moving * STATES_PER_MACHINE + 3] += rng.random_range(-0.3..0.3);
                 let el = plant.electrical(net, &x);
                 let m = plant.measurement(0.0, &x, &el, moving);
@@ -511,10 +512,14 @@ fn the_valve_stage_lags_the_valve_and_cancels_the_local_power_rate() {
                 let dev = a.deviation(&m);
                 let g = gains[moving];
                 let v = g[0] * dev[0] + g[1] * dev[1] + g[2] * dev[2];
-                let left = s.e_q_prime
-                    * s.e_q_prime
-                    * (net.b[(moving, moving)] - intact.b[(moving, moving)])
-                    * s.omega;
+                let other = MachineState::read(&x, rest);
+                let (i, j) = (moving, rest);
+                let d_ij = s.delta - other.delta;
+                let cross = s.e_q_prime
+                    * other.e_q_prime
+                    * (net.g[(i, j)] * d_ij.sin() - net.b[(i, j)] * d_ij.cos())
+                    * other.omega;
+                let left = s.e_q_prime * s.e_q_prime * (net.b[(i, i)] - intact.b[(i, i)]) * s.omega - cross;
                 let predicted = -dev[2] / machine.t_m + machine.k_m / machine.t_m * v + left;
                 assert!(
                     (dp_a - predicted).abs() < 1e-7,

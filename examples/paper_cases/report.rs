@@ -2,7 +2,7 @@
 
 use pgdsl_suite::scenario::RunOutput;
 use serde_json::{Value, json};
-use systems::cases::{Case, ControlLoop};
+use systems::cases::Case;
 use systems::plant::{Evaluation, MachineMetrics, OperatingPoint, RunMetrics, ValveLimits};
 
 /// Per machine: the operating point (computed and printed `δ0`, `E'_q0`, `E_f0`, …) and the
@@ -51,7 +51,7 @@ pub fn json(cases: &[(Case, Vec<RunOutput>)], total: f64) -> Value {
                 "control_loop": case.control_loop,
                 "horizon_s": case.horizon,
                 "runs": runs.iter().map(|RunOutput { run: r, op, .. }| {
-                    let valve = (case.control_loop == ControlLoop::SteamValve)
+                    let valve = (case.control_loop.drives_valve())
                         .then(|| r.valve_limits.iter().copied().map(limits).collect::<Vec<_>>());
                     json!({
                         "reading": r.reading,

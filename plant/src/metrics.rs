@@ -87,7 +87,7 @@ impl RunMetrics {
 
 /// The metrics of a run, from its summary of every accepted point ([`RunSummary`](super::RunSummary)): the same
 /// whatever the trace kept. A run simulated without a trace ([`super::SimOptions::record_trace`]
-/// off) has no summary: its figures are zero, and it has no settling time and is never
+/// off) has no summary: it has no machine figures and no settling time, and it is never
 /// `settled` (whether it settles is unknown, not true).
 pub fn run_metrics(result: &SimResult, op: &OperatingPoint, options: &MetricsOptions) -> RunMetrics {
     let summary = &result.summary;

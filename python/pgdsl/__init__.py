@@ -161,7 +161,8 @@ class Design:
             gamma1, gamma2, g_sin`` (the interconnection bounds (21)/(25); the last three are
             lists over the other machines).
         gains: DataFrame indexed by machine: a linear law's gains (its control at the unit
-            states), or a nonlinear law's gradient at the origin; plus ``phi_prime``, ``l``,
+            states), or a nonlinear law's gradient at the origin, and for "steam_valve_accel"
+            the valve command's gains ``dPc_d<state>``; plus ``phi_prime``, ``l``,
             ``lambda_min_q``, ``lambda_max_p``, ``riccati_residual``.
         mu: DataFrame of one row: the L2-gain level mu in both conventions.
         excluded: DataFrame of the machines not designed and why.
@@ -188,6 +189,8 @@ class Design:
                 row.update({f"gain_{k}": v for k, v in sub["gains"].items()})
             if sub.get("du_dx_origin") is not None:
                 row.update({f"du_d{k}": v for k, v in sub["du_dx_origin"]["components"].items()})
+            if sub.get("valve_command") is not None:
+                row.update({f"dPc_d{k}": v for k, v in sub["valve_command"].items()})
             rows.append(row)
         self.gains = pd.DataFrame(rows).set_index("machine") if rows else pd.DataFrame()
         self.mu = pd.DataFrame([report["design"]["mu"]])
@@ -222,11 +225,12 @@ def design(
     t_d0_uncertainty: float = 0.1,
     method: str = "paper",
     mu: Optional[float] = None,
+    valve_lag: Optional[float] = None,
 ) -> Design:
     """Designs the ``loop`` ("excitation", "steam_valve" or "steam_valve_accel") of every
     machine of a network (or of ``machines``, named ``BUS_ID``), as ``pgdsl design --network
-    NETWORK --dynamics DYR``; a "steam_valve_accel" design drives each valve with its own servo
-    time constant (the CLI's default ``--valve-lag``).
+    NETWORK --dynamics DYR``; a "steam_valve_accel" design needs ``valve_lag``, the time
+    constant T_f (s) of its valve stage (``--valve-lag``).
 
     ``method="practical"`` is ``--method practical`` (own-speed term cancelled, constants
     chosen per machine at the L2 level ``mu``, default the paper's); ``topologies`` defaults
@@ -245,6 +249,7 @@ def design(
         t_d0_uncertainty,
         method,
         mu,
+        valve_lag,
     )
     return Design(json.loads(report), text)
 

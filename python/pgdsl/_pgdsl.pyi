@@ -43,6 +43,7 @@ def design_network_json(
     t_d0_uncertainty: float = 0.1,
     method: str = "paper",
     mu: Optional[float] = None,
+    valve_lag: Optional[float] = None,
 ) -> Tuple[str, str]:
     """(JSON report, design file TOML text)."""
 

@@ -33,7 +33,7 @@ struct Report<'a> {
 #[pyo3(signature = (
     network, dynamics, infinite=vec![], control_loop="excitation", machines=None,
     frequency=60.0, islands="refuse", topologies=None, e_q_max_factor=1.2,
-    field_ceiling=5.0, t_d0_uncertainty=0.1, method="paper", mu=None,
+    field_ceiling=5.0, t_d0_uncertainty=0.1, method="paper", mu=None, valve_lag=None,
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn design_network_json(
@@ -51,6 +51,7 @@ pub fn design_network_json(
     t_d0_uncertainty: f64,
     method: &str,
     mu: Option<f64>,
+    valve_lag: Option<f64>,
 ) -> PyResult<(String, String)> {
     let method_parsed = match (method, mu) {
         ("paper", None) => Method::Paper,
@@ -84,7 +85,7 @@ pub fn design_network_json(
         .map(|g| generator(g))
         .collect::<PyResult<Vec<_>>>()?;
     let command = format!(
-        "pgdsl.design({:?}, {:?}, infinite={infinite:?}, loop={:?}{}, topologies={topologies:?}, e_q_max_factor={e_q_max_factor}, field_ceiling={field_ceiling}, t_d0_uncertainty={t_d0_uncertainty}, method={method:?}{})",
+        "pgdsl.design({:?}, {:?}, infinite={infinite:?}, loop={:?}{}, topologies={topologies:?}, e_q_max_factor={e_q_max_factor}, field_ceiling={field_ceiling}, t_d0_uncertainty={t_d0_uncertainty}, method={method:?}{}{})",
         network.display().to_string(),
         dynamics.display().to_string(),
         loop_name,
@@ -92,6 +93,7 @@ pub fn design_network_json(
             .as_ref()
             .map_or_else(String::new, |m| format!(", machines={m:?}")),
         mu.map_or_else(String::new, |m| format!(", mu={m}")),
+        valve_lag.map_or_else(String::new, |t| format!(", valve_lag={t}")),
     );
     py.detach(|| {
         let import = ImportOptions {
@@ -117,7 +119,7 @@ pub fn design_network_json(
             constants: None,
             machines,
             method: method_parsed,
-            valve_lag: None,
+            valve_lag,
         };
         let design = design_network(&imported, &options).map_err(errors::network_design)?;
         let report = DesignReport::new(&design.file).map_err(errors::design_file)?;

@@ -64,9 +64,11 @@ pub fn design_file(e: DesignFileError) -> PyErr {
 pub fn network_design(e: NetworkDesignError) -> PyErr {
     let message = e.to_string();
     match e {
-        NetworkDesignError::Import(_) | NetworkDesignError::UnknownMachine { .. } => {
-            InputError::new_err(message)
-        }
+        NetworkDesignError::Import(_)
+        | NetworkDesignError::UnknownMachine { .. }
+        | NetworkDesignError::ValveLag { .. }
+        | NetworkDesignError::ValveLagMissing
+        | NetworkDesignError::ValveLagUnused { .. } => InputError::new_err(message),
         _ => DesignError::new_err(message),
     }
 }

@@ -246,6 +246,19 @@ def test_bad_options_are_input_errors():
         pgdsl.design(CASE39, IEEE39_DYR, loop="turbo")
 
 
+def test_the_valve_loop_in_accelerating_power_needs_its_valve_lag(tmp_path, cli):
+    npcc, npcc_dyr = "data/networks/psse/npcc/npcc.raw", "data/networks/psse/npcc/npcc_full.dyr"
+    with pytest.raises(pgdsl.InputError, match="valve-lag"):
+        pgdsl.design(npcc, npcc_dyr, loop="steam_valve_accel")
+    with pytest.raises(pgdsl.InputError, match="only the steam_valve_accel loop"):
+        pgdsl.design(CASE39, IEEE39_DYR, infinite=["39:1"], valve_lag=0.04)
+    d = pgdsl.design(npcc, npcc_dyr, loop="steam_valve_accel", method="practical", mu=0.253, valve_lag=0.04)
+    assert len(d.gains) == 29 and {"gain_p_a", "dPc_domega", "dPc_dp_e"} <= set(d.gains.columns)
+    # The shipped design file is this design, but for the line that says which command wrote it.
+    body = lambda text: [l for l in text.splitlines() if not l.startswith("# Written by")]
+    assert body(d.to_toml()) == body(Path("data/design/npcc_practical_valve.toml").read_text())
+
+
 def test_an_impossible_design_is_a_design_error():
     # An E'_q bound below the operating point cannot hold at the operating point itself.
     with pytest.raises(pgdsl.DesignError):

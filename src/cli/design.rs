@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use clap::Args;
 use pgdsl_suite::report::DesignReport;
 use serde::Serialize;
-use systems::design_file::{ControlLoop, DesignFile, loop_from_name, loop_name, loop_names};
+use systems::design_file::{ControlLoop, DesignFile, loop_from_name, loop_info, loop_name, loop_names};
 use systems::imported::{ImportOptions, Imported, Islands};
 use systems::network_design::bounds::{BoundAssumptions, EqMax, Exchange, SubsystemBounds, Topologies};
 use systems::network_design::constants::trade_off;
@@ -64,8 +64,8 @@ pub struct DesignArgs {
     /// 1/4, 1/2, 1, 2, 4 and 16 times the level.
     #[arg(long)]
     trade_off: bool,
-    /// `--loop steam_valve_accel`: the time constant T_f (s) the valve stage gives the valve;
-    /// default each machine's own servo time constant T_e.
+    /// `--loop steam_valve_accel` (required there): the time constant T_f (s) the valve stage
+    /// gives every valve; it must be shorter than the law's own loop (docs/theory.md §9).
     #[arg(long)]
     valve_lag: Option<f64>,
     /// (19): the field rises at most to this multiple of E_q.
@@ -148,6 +148,11 @@ pub fn run(args: &DesignArgs, out: &mut impl Write) -> Result<(), CliError> {
             .file
             .as_ref()
             .ok_or_else(|| CliError::Usage("give a design file or --network and --dynamics".into()))?;
+        if args.valve_lag.is_some() {
+            return Err(CliError::Usage(
+                "--valve-lag sets the valve stage of a --network design; a design file carries its own valve_lag".into(),
+            ));
+        }
         let file = DesignFile::load(file)?;
         let report = DesignReport::new(&file)?;
         if args.json {
@@ -175,6 +180,16 @@ pub fn run(args: &DesignArgs, out: &mut impl Write) -> Result<(), CliError> {
                     path.display()
                 ))
             })?;
+            // One c per chain level of the loop designed, not of the file's own loop.
+            let r = loop_info(args.control_loop).r;
+            if first.design.c.len() != r {
+                return Err(CliError::Usage(format!(
+                    "{}: its constants have {} c's, the {} loop has {r} chain level(s) (one c each)",
+                    path.display(),
+                    first.design.c.len(),
+                    loop_name(args.control_loop)
+                )));
+            }
             Some(first.design.clone())
         }
     };
@@ -339,7 +354,6 @@ fn write_table(
             (_, true) => format!("{:>17.3}", row.bounds.get("h_lin").map_or(0.0, |h| sum(h))),
             _ => format!("{:>17.3}", sum(g_sin)),
         };
-        // A linear law's gains, or a nonlinear law's gradient at the origin.
         // What drives the input: a linear law's gains, a nonlinear law's gradient at the
         // origin, or the valve command through the valve stage.
         let named = (s.valve_command.as_ref())

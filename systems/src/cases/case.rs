@@ -272,7 +272,7 @@ impl Case {
         };
         // The steam-valve loop drives the valve: its steady opening must lie within the stroke.
         if let Ok(op) = &op
-            && self.control_loop == ControlLoop::SteamValve
+            && self.control_loop.drives_valve()
             && let Err(InitError::Infeasible { machine, problem }) =
                 study.plant.check_valve_operating_point(op)
         {

@@ -94,6 +94,9 @@ impl ControllerKind {
             (ControllerKind::Derived, ControlLoop::SteamValveAccel) => {
                 format!("derived law, accelerating-power coordinates{sampling}")
             }
+            (ControllerKind::DerivedIdeal, ControlLoop::SteamValveAccel) => {
+                "derived law, accelerating-power coordinates, unlimited valve, continuous".into()
+            }
             (ControllerKind::DerivedIdeal, _) => {
                 "derived law (84), unlimited valve, continuous (paper's idealization)".into()
             }
@@ -184,9 +187,9 @@ impl ControllerSettings {
     pub fn defaults(control_loop: ControlLoop, design: DesignFile) -> Self {
         Self {
             run: vec![ControllerKind::Derived, ControllerKind::OpenLoop],
-            evaluation: match control_loop {
-                ControlLoop::Excitation => EXCITATION_EVALUATION,
-                ControlLoop::SteamValve | ControlLoop::SteamValveAccel => STEAM_VALVE_EVALUATION,
+            evaluation: match control_loop.drives_valve() {
+                false => EXCITATION_EVALUATION,
+                true => STEAM_VALVE_EVALUATION,
             },
             design,
             parameter_check: ParameterCheck::Exact,

@@ -21,9 +21,9 @@ impl ControlLoop {
     /// Time a machine spent on this loop's input limit (s): the field-voltage limits for the
     /// excitation loop, the valve stops for the steam valve.
     pub fn time_on_input_limit(self, m: &MachineMetrics) -> f64 {
-        match self {
-            ControlLoop::Excitation => m.time_on_field_limit,
-            ControlLoop::SteamValve | ControlLoop::SteamValveAccel => m.time_on_valve_position_limit,
+        match self.drives_valve() {
+            false => m.time_on_field_limit,
+            true => m.time_on_valve_position_limit,
         }
     }
 

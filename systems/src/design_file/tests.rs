@@ -449,8 +449,15 @@ fn the_accelerating_power_valve_loop_needs_its_valve_lag_and_nothing_else_takes_
     );
     let no_own = parse(&text.replacen(&own, "", 1)).unwrap_err();
     assert!(no_own.contains("machines[0].own_susceptance"), "{no_own}");
-    let valve = message(&edited("name = \"gen1\"", "name = \"gen1\"\nvalve_lag = 0.1").unwrap_err());
-    assert!(valve.contains("would never read it"), "{valve}");
+    for reference in [PAPER_EXCITATION, PAPER_STEAM_VALVE] {
+        let lag = message(
+            &edited_in(reference, "name = \"gen1\"", "name = \"gen1\"\nvalve_lag = 0.1").unwrap_err(),
+        );
+        assert!(
+            lag.contains("machines[0].valve_lag") && lag.contains("would never read it"),
+            "{lag}"
+        );
+    }
     assert_eq!(
         loop_from_name("steam_valve_accel"),
         Some(ControlLoop::SteamValveAccel)

@@ -38,9 +38,9 @@ pub struct NetworkDesignOptions {
     pub machines: Option<Vec<String>>,
     pub method: Method,
     /// The valve stage's time constant `T_f` (s) of a `steam_valve_accel` design
-    /// (`docs/theory.md` §9); `None`: each machine's own servo time constant `T_e`, so that
-    /// the stage only cancels the droop and the servo keeps its speed. Unused by the other
-    /// loops.
+    /// (`docs/theory.md` §9), required there and refused by the other loops. No default:
+    /// the law's loop is unstable with a valve slower than its own decay rate (on NPCC the
+    /// machines' own 0.5 s servos are too slow, 0.04 s is not), so the choice is the user's.
     pub valve_lag: Option<f64>,
 }
 
@@ -191,6 +191,10 @@ pub enum NetworkDesignError {
     ValveLagUnused { value: f64, control_loop: &'static str },
     #[error("the valve lag T_f = {} s: need a finite time constant > 0", crate::number::Num(*value))]
     ValveLag { value: f64 },
+    #[error(
+        "the steam_valve_accel loop needs the valve stage's lag T_f (--valve-lag, s): the law's loop is unstable with a valve slower than its own decay rate (docs/theory.md §9; 0.04 s on NPCC at mu = 0.253)"
+    )]
+    ValveLagMissing,
 }
 
 /// Why machine `model`/`has_turbine` cannot carry `control_loop`, if it cannot.
@@ -211,6 +215,9 @@ pub fn design_network(
 ) -> Result<NetworkDesign, NetworkDesignError> {
     let network = imported.network_file.clone();
     let control_loop = options.control_loop;
+    if control_loop == ControlLoop::SteamValveAccel && options.valve_lag.is_none() {
+        return Err(NetworkDesignError::ValveLagMissing);
+    }
     if let Some(value) = options.valve_lag {
         if control_loop != ControlLoop::SteamValveAccel {
             return Err(NetworkDesignError::ValveLagUnused {
@@ -319,8 +326,8 @@ pub fn design_network(
         Some(d) => d.clone(),
         None => paper_constants(control_loop)?,
     };
-    // The practical excitation design cancels each machine's own-speed term with the intact
-    // network's B_ii (the adapter reads it from the file).
+    // A practical excitation or accelerating-power valve design cancels each machine's
+    // own-speed term with the intact network's B_ii (the adapter reads it from the file).
     let own_susceptance = |subsystem: usize| match a.own_speed {
         bounds::OwnSpeed::Cancelled => coupling.as_ref().map(|c| c.b_own[subsystem]),
         bounds::OwnSpeed::Bounded => None,
@@ -348,8 +355,7 @@ pub fn design_network(
                 design: design.clone(),
                 printed: Default::default(),
                 own_susceptance: own_susceptance(subsystem),
-                valve_lag: (control_loop == ControlLoop::SteamValveAccel)
-                    .then_some(options.valve_lag.unwrap_or(data.t_e)),
+                valve_lag: options.valve_lag,
             }
         })
         .collect();

@@ -68,7 +68,7 @@ impl Loader<'_> {
             if control_loop != ControlLoop::Excitation {
                 return Err(self.invalid(
                     "controller.voltage_loop",
-                    "the voltage loop moves the excitation law's angle reference; this scenario's loop is the steam valve",
+                    "the voltage loop moves the excitation law's angle reference; this scenario's loop drives the steam valve",
                 ));
             }
             if !s.run.contains(&ControllerKind::Derived) {
