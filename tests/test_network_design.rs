@@ -105,7 +105,7 @@ fn the_shipped_designs_are_what_the_command_writes() {
         "--mu",
         "0.253",
         "--valve-lag",
-        "0.04",
+        "0.035",
     ];
     let designs: [(&str, Vec<&str>); 5] = [
         ("ieee39_excitation", IEEE39.to_vec()),
@@ -288,15 +288,16 @@ fn the_practical_designs_settle_with_gains_of_the_order_of_a_thousand() {
 
 /// The steam-valve loop in accelerating-power coordinates (docs/theory.md §9) on NPCC, a design
 /// for each of the 29 machines with a governor, evaluated continuously on the paper's machines
-/// and turbines, the valves driven as 0.04 s lags (slower, the law's loop is unstable):
+/// and turbines, the valves driven as 0.035 s lags (the design refuses a lag with which a
+/// machine's own loop is unstable: 0.1 s names 21_1, stable below 0.061 s):
 /// - on unlimited valves it holds and settles the fault that the governors' droop alone
 ///   (26_1 lost at 8.9 s) and the held mechanical power (5.1 s) lose (measured: settled
-///   3.01 s, at most 5.3° from the prefault angles);
+///   3.00 s, at most 5.0° from the prefault angles);
 /// - on the valves' stops it holds, but as a relay: it does not settle, and most valves sit on
 ///   a stop for most of the run (measured: 26 of 29 for more than 5 of the 10 s);
 /// - the valve command's gains (the opening's times T_e/T_f, plus the droop) stay below 1e4 on
-///   the 24 machines with a 0.5 s servo (measured: at most 8.6e3) and reach 2.5e5 on the five
-///   whose servo is 10 s, which the stage speeds up 250 times.
+///   the 24 machines with a 0.5 s servo (measured: at most 9.83e3) and reach 2.9e5 on the five
+///   whose servo is 10 s, which the stage speeds up 286 times.
 #[test]
 fn the_valve_design_in_accelerating_power_settles_npcc_on_unlimited_valves_and_is_a_relay_on_stops() {
     let scenario = "data/scenarios/npcc_practical_valve.toml";
@@ -341,6 +342,23 @@ fn the_valve_design_in_accelerating_power_settles_npcc_on_unlimited_valves_and_i
         .filter(|m| m.time_on_valve_position_limit > 5.0)
         .count();
     assert!(on_stop > 20, "{on_stop} valves on a stop for more than 5 s");
+    // A lag with which a machine's own loop is unstable is refused, naming the machine.
+    let args = [
+        "--loop",
+        "steam_valve_accel",
+        "--method",
+        "practical",
+        "--mu",
+        "0.253",
+        "--valve-lag",
+        "0.1",
+    ];
+    let o = pgdsl(&[&["design"][..], &NPCC, &args].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("`21_1`") && err.contains("stable for T_f below 0.061"),
+        "{err}"
+    );
 }
 
 /// The voltage loop of the practical scenarios (docs/theory.md §8): on IEEE 39 after the bus-16

@@ -251,8 +251,8 @@ def test_the_valve_loop_in_accelerating_power_needs_its_valve_lag(tmp_path, cli)
     with pytest.raises(pgdsl.InputError, match="valve-lag"):
         pgdsl.design(npcc, npcc_dyr, loop="steam_valve_accel")
     with pytest.raises(pgdsl.InputError, match="only the steam_valve_accel loop"):
-        pgdsl.design(CASE39, IEEE39_DYR, infinite=["39:1"], valve_lag=0.04)
-    d = pgdsl.design(npcc, npcc_dyr, loop="steam_valve_accel", method="practical", mu=0.253, valve_lag=0.04)
+        pgdsl.design(CASE39, IEEE39_DYR, infinite=["39:1"], valve_lag=0.035)
+    d = pgdsl.design(npcc, npcc_dyr, loop="steam_valve_accel", method="practical", mu=0.253, valve_lag=0.035)
     assert len(d.gains) == 29 and {"gain_p_a", "dPc_domega", "dPc_dp_e"} <= set(d.gains.columns)
     # The shipped design file is this design, but for the line that says which command wrote it.
     body = lambda text: [l for l in text.splitlines() if not l.startswith("# Written by")]

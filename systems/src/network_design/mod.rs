@@ -12,6 +12,7 @@
 
 pub mod bounds;
 pub mod constants;
+pub mod valve_stage;
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -40,7 +41,9 @@ pub struct NetworkDesignOptions {
     /// The valve stage's time constant `T_f` (s) of a `steam_valve_accel` design
     /// (`docs/theory.md` §9), required there and refused by the other loops. No default:
     /// the law's loop is unstable with a valve slower than its own decay rate (on NPCC the
-    /// machines' own 0.5 s servos are too slow, 0.04 s is not), so the choice is the user's.
+    /// machines' own 0.5 s servos are too slow, 0.035 s is not), so the choice is the user's;
+    /// `design_network` refuses a lag with which a machine's own loop is unstable
+    /// ([`valve_stage`]).
     pub valve_lag: Option<f64>,
 }
 
@@ -133,6 +136,9 @@ pub struct NetworkDesign {
     pub method: Method,
     /// The practical method's search: the level, τ and the number of designs it evaluated.
     pub chosen: Option<ChosenSummary>,
+    /// `steam_valve_accel`: each machine's largest stable valve lag (s) of its own loop
+    /// ([`valve_stage::ValveStage::largest_stable_lag`]); empty for the other loops.
+    pub valve_lags: Vec<Option<f64>>,
 }
 
 /// What the practical method's search did.
@@ -192,9 +198,19 @@ pub enum NetworkDesignError {
     #[error("the valve lag T_f = {} s: need a finite time constant > 0", crate::number::Num(*value))]
     ValveLag { value: f64 },
     #[error(
-        "the steam_valve_accel loop needs the valve stage's lag T_f (--valve-lag, s): the law's loop is unstable with a valve slower than its own decay rate (docs/theory.md §9; 0.04 s on NPCC at mu = 0.253)"
+        "the steam_valve_accel loop needs the valve stage's lag T_f (--valve-lag, s): the law's loop is unstable with a valve slower than its own decay rate (docs/theory.md §9; 0.035 s on NPCC at mu = 0.253)"
     )]
     ValveLagMissing,
+    #[error(
+        "machine `{name}`: with the valve lag T_f = {} s its law's own loop (the design model with the lagging valve, docs/theory.md §9) is unstable; {}",
+        crate::number::Num(*t_f),
+        match largest { Some(t) => format!("it is stable for T_f below {} s", crate::number::Num(*t)), None => "no lag makes it stable".to_string() }
+    )]
+    ValveLagUnstable {
+        name: String,
+        t_f: f64,
+        largest: Option<f64>,
+    },
 }
 
 /// Why machine `model`/`has_turbine` cannot carry `control_loop`, if it cannot.
@@ -397,6 +413,27 @@ pub fn design_network(
         file = DesignFile::parse(&result.file.to_toml(&[]), &network)?;
         designed = file.design()?;
     }
+    // The valve stage's lag must keep each machine's own loop stable.
+    let valve_lags: Vec<Option<f64>> = match (designed.steam_valve_accel(), options.valve_lag) {
+        (Some(d), Some(t_f)) => {
+            let largest: Vec<Option<f64>> = (d.controllers.iter())
+                .map(|c| valve_stage::ValveStage::of(c).largest_stable_lag())
+                .collect();
+            if let Some((k, l)) = largest
+                .iter()
+                .enumerate()
+                .find(|(_, l)| l.is_none_or(|l| t_f > l))
+            {
+                return Err(NetworkDesignError::ValveLagUnstable {
+                    name: file.machines[k].name.clone(),
+                    t_f,
+                    largest: *l,
+                });
+            }
+            largest
+        }
+        _ => Vec::new(),
+    };
     let machines = chosen
         .iter()
         .zip(constants)
@@ -417,6 +454,7 @@ pub fn design_network(
         warnings: imported.warnings.clone(),
         method: options.method,
         chosen: search,
+        valve_lags,
     })
 }
 
@@ -483,6 +521,13 @@ impl NetworkDesign {
         }
         if control_loop == ControlLoop::SteamValveAccel {
             lines.push("Valve stage (docs/theory.md §9): P_c = P_c0 + dX_e + K_e w/(R w0) + (T_e/T_f)(x_e* - dX_e), T_f = valve_lag of each machine".into());
+            let largest = self.valve_lags.iter().flatten().copied();
+            let (lo, hi) = largest.fold((f64::INFINITY, 0.0_f64), |(lo, hi), t| (lo.min(t), hi.max(t)));
+            if lo.is_finite() {
+                lines.push(format!(
+                    "  the machines' own loops stay stable for T_f below {lo:.4} s on every machine (below {hi:.4} s on the most tolerant)"
+                ));
+            }
         }
         match &self.chosen {
             None => lines.push("Method: paper (the shared design constants as given)".into()),
