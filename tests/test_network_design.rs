@@ -90,6 +90,16 @@ const NPCC: [&str; 4] = [
     "data/networks/psse/npcc/npcc_full.dyr",
 ];
 
+/// The valve design of `data/design/npcc_practical_valve.toml` but for its lag.
+const NPCC_VALVE: [&str; 6] = [
+    "--loop",
+    "steam_valve_accel",
+    "--method",
+    "practical",
+    "--mu",
+    "0.253",
+];
+
 /// The shipped design files are what their headers' commands write today: computed, never
 /// edited.
 #[test]
@@ -97,22 +107,13 @@ fn the_shipped_designs_are_what_the_command_writes() {
     let dir = std::env::temp_dir().join(format!("pgdsl-netdesign-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let practical = ["--method", "practical"];
-    let valve = [
-        "--loop",
-        "steam_valve_accel",
-        "--method",
-        "practical",
-        "--mu",
-        "0.253",
-        "--valve-lag",
-        "0.035",
-    ];
+    let valve = [&NPCC_VALVE[..], &["--valve-lag", "0.035"]].concat();
     let designs: [(&str, Vec<&str>); 5] = [
         ("ieee39_excitation", IEEE39.to_vec()),
         ("npcc_excitation", NPCC.to_vec()),
         ("ieee39_practical", [&IEEE39[..], &practical].concat()),
         ("npcc_practical", [&NPCC[..], &practical].concat()),
-        ("npcc_practical_valve", [&NPCC[..], &valve].concat()),
+        ("npcc_practical_valve", [&NPCC[..], &valve[..]].concat()),
     ];
     for (name, args) in designs {
         let shipped = std::fs::read_to_string(root().join(format!("data/design/{name}.toml"))).unwrap();
@@ -343,17 +344,7 @@ fn the_valve_design_in_accelerating_power_settles_npcc_on_unlimited_valves_and_i
         .count();
     assert!(on_stop > 20, "{on_stop} valves on a stop for more than 5 s");
     // A lag with which a machine's own loop is unstable is refused, naming the machine.
-    let args = [
-        "--loop",
-        "steam_valve_accel",
-        "--method",
-        "practical",
-        "--mu",
-        "0.253",
-        "--valve-lag",
-        "0.1",
-    ];
-    let o = pgdsl(&[&["design"][..], &NPCC, &args].concat());
+    let o = pgdsl(&[&["design"][..], &NPCC, &NPCC_VALVE, &["--valve-lag", "0.1"]].concat());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         !o.status.success() && err.contains("`21_1`") && err.contains("stable for T_f below 0.061"),

@@ -305,11 +305,12 @@ pub struct AcceleratingValveAdapter {
     p_m0: f64,
     x_e0: f64,
     p_c0: f64,
-    t_m: f64,
     k_m: f64,
-    t_e: f64,
+    /// `T_m/K_m`, `K_e/(R ω0)` and `T_e/T_f`, fixed at construction: the command is on the
+    /// right-hand side's path.
+    t_m_over_k_m: f64,
     droop: f64,
-    valve_lag: f64,
+    speedup: f64,
     own_susceptance: Option<f64>,
 }
 
@@ -329,11 +330,10 @@ impl AcceleratingValveAdapter {
             p_m0: op.p_m0,
             x_e0: op.x_e0,
             p_c0: op.p_c0,
-            t_m: machine.t_m,
             k_m: machine.k_m,
-            t_e: machine.t_e,
+            t_m_over_k_m: machine.t_m / machine.k_m,
             droop: machine.k_e / (machine.r * omega0),
-            valve_lag,
+            speedup: machine.t_e / valve_lag,
             own_susceptance: None,
         }
     }
@@ -354,7 +354,7 @@ impl AcceleratingValveAdapter {
     pub fn opening(&self, m: &LocalMeasurement) -> f64 {
         let local = self.own_susceptance.map_or(0.0, |b| {
             (m.p_e - self.p_m0) / self.k_m
-                - self.t_m / self.k_m * (m.q_e + m.e_q_prime * m.e_q_prime * b) * m.omega
+                - self.t_m_over_k_m * (m.q_e + m.e_q_prime * m.e_q_prime * b) * m.omega
         });
         (self.law)(&self.deviation(m)) + local
     }
@@ -363,7 +363,7 @@ impl AcceleratingValveAdapter {
 impl ValveController for AcceleratingValveAdapter {
     fn valve_command(&self, m: &LocalMeasurement) -> f64 {
         let opened = m.x_e - self.x_e0;
-        self.p_c0 + opened + self.droop * m.omega + self.t_e / self.valve_lag * (self.opening(m) - opened)
+        self.p_c0 + opened + self.droop * m.omega + self.speedup * (self.opening(m) - opened)
     }
 }
 
