@@ -14,7 +14,9 @@
 //!   of the stability verdict or the CCT: CSV and a heat map per reading;
 //! - `pgdsl screen <scenario.toml> [--shard K/N] [--json]` the CCT of a fault at each end of
 //!   every circuit, cleared by tripping it: table, CSV, bar chart (`docs/screening.md`), and
-//!   `pgdsl merge <shard.json>...` the shards of a sharded screening joined into one run's outputs.
+//!   `pgdsl merge <shard.json>...` the shards of a sharded screening joined into one run's outputs;
+//! - `pgdsl modes <scenario.toml> [--json]` the small-signal modes of each controller's closed
+//!   loop at the scenario's steady state, with the states that take part in each.
 //!
 //! `docs/analysis.md` describes the files and every output.
 
@@ -52,6 +54,8 @@ enum Command {
     Merge(cli::merge::MergeArgs),
     /// AC power flow of a MATPOWER `.m` or PSS/E `.raw` network.
     Powerflow(cli::powerflow::PowerflowArgs),
+    /// Small-signal modes of each controller's closed loop at the scenario's steady state.
+    Modes(cli::modes::ModesArgs),
 }
 
 fn main() -> ExitCode {
@@ -85,6 +89,7 @@ fn run(command: Command, out: &mut impl Write) -> Result<(), CliError> {
         Command::Screen(args) => cli::screen::run(&args, out),
         Command::Merge(args) => cli::merge::run(&args, out),
         Command::Powerflow(args) => cli::powerflow::run(&args, out),
+        Command::Modes(args) => cli::modes::run(&args, out),
     }?;
     out.flush()?;
     Ok(())

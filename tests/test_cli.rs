@@ -152,6 +152,40 @@ fn cct_brackets_the_critical_clearing_time() {
 }
 
 #[test]
+fn modes_lists_the_closed_loops_modes() {
+    let v = json(&[
+        "modes",
+        "data/scenarios/smib_classical.toml",
+        "--count",
+        "1",
+        "--json",
+    ]);
+    let a = &v["analyses"][0];
+    assert_eq!(a["controller"], "open_loop");
+    let modes = a["modes"].as_array().unwrap();
+    // The undamped swing first, then E'_q's decay; only the first described.
+    assert_eq!(modes.len(), 2);
+    assert_eq!(modes[0]["unstable"], false);
+    assert!(modes[0]["imag"].as_f64().unwrap() > 7.0);
+    assert_eq!(modes[0]["participation"].as_array().unwrap().len(), 3);
+    assert!(modes[1]["participation"].as_array().unwrap().is_empty());
+    let out = ok(&[
+        "modes",
+        "data/scenarios/ieee39_practical_detailed.toml",
+        "--controller",
+        "derived",
+    ]);
+    assert!(
+        out.contains("derived: ") && out.contains("10 unstable modes"),
+        "{out}"
+    );
+    assert!(
+        out.contains("warning: ") && out.contains("Xl above X''d"),
+        "{out}"
+    );
+}
+
+#[test]
 fn sweep_writes_the_same_csv_with_one_and_two_threads() {
     let dir = scratch("cli", "sweep");
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenarios/smib_classical.toml");

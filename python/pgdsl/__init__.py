@@ -395,6 +395,31 @@ class Scenario:
         text = _call(progress, f"cct {self.name}", lambda cb: inner.cct(tol, upper, scan, reclosing, cb))
         return pd.DataFrame(json.loads(text))
 
+    def modes(self, controllers: Optional[Sequence[str]] = None, *, count: int = 10) -> pd.DataFrame:
+        """The small-signal modes of each controller's closed loop at the scenario's steady
+        state (``pgdsl modes``): one row per mode, the least stable first within each
+        controller, with columns ``controller, real, imag, frequency_hz, damping_ratio,
+        unstable, participation``. ``participation`` is a list of ``{machine, state, factor}``
+        for the ``count`` first modes of each controller, empty for the others.
+        ``df.attrs["analyses"]`` holds each controller's ``states``, ``frozen_states`` and
+        ``residual``."""
+        analyses = json.loads(self._select(controllers).modes(count))
+        rows = [dict(controller=a["controller"], **m) for a in analyses for m in a["modes"]]
+        df = pd.DataFrame(
+            rows,
+            columns=[
+                "controller",
+                "real",
+                "imag",
+                "frequency_hz",
+                "damping_ratio",
+                "unstable",
+                "participation",
+            ],
+        )
+        df.attrs["analyses"] = [{k: v for k, v in a.items() if k != "modes"} for a in analyses]
+        return df
+
     def screen(
         self,
         *,

@@ -84,6 +84,9 @@ class Scenario:
         """Per run: `reading, controller, verdict, report` (JSON), `accuracy_warning`,
         `columns` (CSV names) and `data` (bytes of float64 per numeric column, str lists for
         the limit flags)."""
+    def modes(self, count: int = 10) -> str:
+        """JSON, the `analyses` of `pgdsl modes --json`."""
+        ...
     def cct(
         self,
         tol: float = 1e-3,

@@ -36,7 +36,7 @@ create_exception!(
     _pgdsl,
     SimulationError,
     PgdslError,
-    "A simulation that failed (solver, a non-finite value, the certificate along a run)."
+    "A simulation that failed (solver, a non-finite value, the certificate along a run, the linearization of a closed loop)."
 );
 
 /// The exception of an analysis error.
@@ -45,9 +45,9 @@ pub fn analysis(e: AnalysisError) -> PyErr {
     match e {
         AnalysisError::Case(_) | AnalysisError::CctOption { .. } => InputError::new_err(message),
         AnalysisError::DesignFile(_) | AnalysisError::Controller { .. } => DesignError::new_err(message),
-        AnalysisError::Simulation { .. } | AnalysisError::Certificate { .. } => {
-            SimulationError::new_err(message)
-        }
+        AnalysisError::Simulation { .. }
+        | AnalysisError::Certificate { .. }
+        | AnalysisError::Linearization { .. } => SimulationError::new_err(message),
         AnalysisError::Interrupted { .. } => PyKeyboardInterrupt::new_err(message),
         AnalysisError::ThreadPool { .. } => PgdslError::new_err(message),
     }

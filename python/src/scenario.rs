@@ -1,6 +1,7 @@
 //! `Scenario`: a scenario file loaded (or built from a dict), and what the CLI does with one —
 //! `simulate` (`pgdsl simulate`), `cct` (`pgdsl cct`), `screen` (`pgdsl screen`, whole or one
-//! shard) — through the same library functions; plus `sweep` and `merge_shards`.
+//! shard), `modes` (`pgdsl modes`) — through the same library functions; plus `sweep` and
+//! `merge_shards`.
 
 use std::path::{Path, PathBuf};
 
@@ -12,7 +13,7 @@ use serde::Serialize;
 use systems::analysis::screen::{Screening, Shard, ShardSpec, merge, recheck};
 use systems::analysis::{
     AnalysisError, Cct, CctOptions, Interrupt, Prepared, Reclosing, Screen, ScreenOptions, Sweep, case_cct,
-    design, prepare,
+    design, modes, prepare,
 };
 use systems::cases::{Case, ControllerKind, LineReading};
 use systems::design_file::DesignedLoop;
@@ -176,6 +177,21 @@ impl Scenario {
             out.append(run)?;
         }
         Ok(out)
+    }
+
+    /// The small-signal modes of each controller's closed loop at the scenario's steady state
+    /// (JSON, the `analyses` of `pgdsl modes --json`), with the participation factors of the
+    /// `count` least stable modes of each.
+    #[pyo3(signature = (count=10))]
+    fn modes(&self, count: usize) -> PyResult<String> {
+        let case = &self.case;
+        let design = design(case, &case.controller.run).map_err(errors::analysis)?;
+        let prepared = prepare(case, LineReading::Single).map_err(errors::case)?;
+        let analyses = (case.controller.run.iter())
+            .map(|&kind| modes(case, &prepared, kind, design.as_ref(), count))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(errors::analysis)?;
+        json(&analyses)
     }
 
     /// The CCT of the scenario's fault for every reading and controller (JSON rows, as

@@ -144,6 +144,24 @@ def test_cct_gives_the_cli_s(cli):
         assert (o.reading, o.controller, o.status, o.cct) == (t["reading"], t["controller"], t["status"], t["cct"])
 
 
+def test_modes_give_the_cli_s(cli):
+    path = "data/scenarios/ieee39_practical_detailed.toml"
+    df = pgdsl.Scenario.load(path).modes(["derived", "standard"], count=3)
+    args = ("--controller", "derived", "--controller", "standard", "--count", "3", "--json")
+    theirs = json.loads(cli("modes", path, *args))
+    columns = ["controller", "real", "imag", "frequency_hz", "damping_ratio", "unstable", "participation"]
+    assert list(df.columns) == columns
+    rows = [m for a in theirs["analyses"] for m in a["modes"]]
+    assert len(df) == len(rows)
+    assert df["real"].tolist() == [m["real"] for m in rows]
+    # The practical law is unstable on GENROU, the standard controls are not.
+    assert df[df.controller == "derived"].unstable.any()
+    assert not df[df.controller == "standard"].unstable.any()
+    first = df.iloc[0]
+    assert {p["state"] for p in first.participation[:2]} == {"machine.e_q_prime", "machine.psi_kd"}
+    assert [a["controller"] for a in df.attrs["analyses"]] == ["derived", "standard"]
+
+
 def test_screen_gives_the_cli_s_csv_byte_for_byte(tmp_path, cli):
     path = "data/scenarios/ieee39.toml"
     lines = "16-17,2-3,15-16"

@@ -4,6 +4,7 @@
 pub mod cct;
 pub mod design;
 pub mod merge;
+pub mod modes;
 pub mod powerflow;
 mod progress;
 pub mod screen;

@@ -6,6 +6,7 @@ use super::RunControls;
 use super::schedule::SampleKind;
 use super::segment::{Held, LawStates, Segment, SyncMonitor, Workspace};
 use crate::control::MachineControl;
+use crate::error::Quantity;
 use crate::error::SimError;
 use crate::init::OperatingPoint;
 use crate::model::Plant;
@@ -28,17 +29,119 @@ pub fn closed_loop_derivative(
     x: &[f64],
     dx: &mut [f64],
 ) -> Result<Vec<MachineSample>, SimError> {
+    check_point(plant, op, controls, d, t)?;
+    if x.len() != plant.n_states() || dx.len() != plant.n_states() {
+        return Err(SimError::StateLength {
+            expected: plant.n_states(),
+            got: x.len().min(dx.len()),
+        });
+    }
+    super::finite_inputs(plant, x, op)?;
+    // A law's own states at their initial values at (t, x).
+    let law_states = LawStates::of(plant, controls);
+    let mut xz = x.to_vec();
+    xz.resize(x.len() + law_states.len(), 0.0);
+    RunControls {
+        plant,
+        op,
+        controls,
+        law_states: &law_states,
+    }
+    .initialize_law_states(net, t, &mut xz)?;
+    let mut dxz = vec![0.0; xz.len()];
+    let samples = evaluate_at(plant, net, op, controls, &law_states, d, t, &xz, &mut dxz)?;
+    dx.copy_from_slice(&dxz[..x.len()]);
+    Ok(samples)
+}
+
+/// The whole closed loop's state at `(t, x)`: the plant's states `x` followed by the field
+/// laws' own states (the voltage loop's `ζ`, `docs/theory.md` §8) at their initial values
+/// there, machine after machine, as a simulation integrates them.
+pub fn closed_loop_state(
+    plant: &Plant,
+    net: &ReducedNetwork,
+    op: &OperatingPoint,
+    controls: &[MachineControl],
+    t: f64,
+    x: &[f64],
+) -> Result<Vec<f64>, SimError> {
+    if x.len() != plant.n_states() {
+        return Err(SimError::StateLength {
+            expected: plant.n_states(),
+            got: x.len(),
+        });
+    }
+    super::finite_inputs(plant, x, op)?;
+    let law_states = LawStates::of(plant, controls);
+    let mut xz = x.to_vec();
+    xz.resize(x.len() + law_states.len(), 0.0);
+    RunControls {
+        plant,
+        op,
+        controls,
+        law_states: &law_states,
+    }
+    .initialize_law_states(net, t, &mut xz)?;
+    Ok(xz)
+}
+
+/// Each entry of [`closed_loop_state`]'s vector: its machine and what it is (a plant state, or
+/// a field law's own state).
+pub fn closed_loop_state_quantities(plant: &Plant, controls: &[MachineControl]) -> Vec<(usize, Quantity)> {
+    let law_states = LawStates::of(plant, controls);
+    let plant_states = (0..plant.n_states()).filter_map(|k| plant.state_quantity(k));
+    let laws = (law_states.ranges.iter().enumerate()).flat_map(|(i, r)| {
+        (0..r.len()).map(move |k| {
+            (
+                i,
+                Quantity::LawState(LawStates::name(controls, i, k).unwrap_or("state")),
+            )
+        })
+    });
+    plant_states.chain(laws).collect()
+}
+
+/// The right-hand side of the whole closed loop, the field laws' own states included, at
+/// `(t, xz)` (laid out as [`closed_loop_state`] gives it): writes `dxz`, as a simulation's
+/// continuous evaluation does. Sampled controllers are evaluated as if a sample were taken
+/// at `(t, xz)`: this is their continuous law.
+#[allow(clippy::too_many_arguments)]
+pub fn closed_loop_rhs(
+    plant: &Plant,
+    net: &ReducedNetwork,
+    op: &OperatingPoint,
+    controls: &[MachineControl],
+    d: &[f64],
+    t: f64,
+    xz: &[f64],
+    dxz: &mut [f64],
+) -> Result<(), SimError> {
+    check_point(plant, op, controls, d, t)?;
+    let law_states = LawStates::of(plant, controls);
+    let n = plant.n_states() + law_states.len();
+    if xz.len() != n || dxz.len() != n {
+        return Err(SimError::StateLength {
+            expected: n,
+            got: xz.len().min(dxz.len()),
+        });
+    }
+    super::finite_inputs(plant, &xz[..plant.n_states()], op)?;
+    evaluate_at(plant, net, op, controls, &law_states, d, t, xz, dxz).map(|_| ())
+}
+
+/// The counts and the finiteness of a point's inputs other than the state.
+fn check_point(
+    plant: &Plant,
+    op: &OperatingPoint,
+    controls: &[MachineControl],
+    d: &[f64],
+    t: f64,
+) -> Result<(), SimError> {
     let n = plant.n_machines();
     if controls.len() != n {
         return Err(SimError::ControlCount {
             expected: n,
             got: controls.len(),
-        });
-    }
-    if x.len() != plant.n_states() || dx.len() != plant.n_states() {
-        return Err(SimError::StateLength {
-            expected: plant.n_states(),
-            got: x.len().min(dx.len()),
         });
     }
     if d.len() != n || op.machines.len() != n {
@@ -50,7 +153,6 @@ pub fn closed_loop_derivative(
             ),
         });
     }
-    super::finite_inputs(plant, x, op)?;
     if let Some((i, &v)) = d.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(SimError::NonFiniteInput {
             what: format!("disturbance of machine #{i}"),
@@ -63,6 +165,23 @@ pub fn closed_loop_derivative(
             value: t,
         });
     }
+    Ok(())
+}
+
+/// One evaluation of the closed loop at `(t, xz)`, every sampled law sampled there.
+#[allow(clippy::too_many_arguments)]
+fn evaluate_at(
+    plant: &Plant,
+    net: &ReducedNetwork,
+    op: &OperatingPoint,
+    controls: &[MachineControl],
+    law_states: &LawStates,
+    d: &[f64],
+    t: f64,
+    xz: &[f64],
+    dxz: &mut [f64],
+) -> Result<Vec<MachineSample>, SimError> {
+    let n = plant.n_machines();
     let mut held: Vec<Held> = op
         .machines
         .iter()
@@ -74,18 +193,13 @@ pub fn closed_loop_derivative(
     let all: Vec<(usize, SampleKind)> = (0..n)
         .flat_map(|i| [(i, SampleKind::Field), (i, SampleKind::Valve)])
         .collect();
-    // A law's own states at their initial values at (t, x).
-    let law_states = LawStates::of(plant, controls);
-    let mut xz = x.to_vec();
-    xz.resize(x.len() + law_states.len(), 0.0);
     let run_controls = RunControls {
         plant,
         op,
         controls,
-        law_states: &law_states,
+        law_states,
     };
-    run_controls.initialize_law_states(net, t, &mut xz)?;
-    run_controls.sample(net, &all, t, &xz, &mut held)?;
+    run_controls.sample(net, &all, t, xz, &mut held)?;
     let mut sync = SyncMonitor {
         threshold: f64::INFINITY,
         delta0: Vec::new(),
@@ -99,7 +213,7 @@ pub fn closed_loop_derivative(
         plant,
         net,
         controls,
-        law_states: &law_states,
+        law_states,
         held: &held,
         op,
         d: d.to_vec(),
@@ -110,12 +224,10 @@ pub fn closed_loop_derivative(
         summary: None,
         record_interval: 0.0,
         valve_overshoot: false,
-        ws: RefCell::new(Workspace::new(plant, net, &law_states)),
+        ws: RefCell::new(Workspace::new(plant, net, law_states)),
     };
     let mut ws = seg.ws.borrow_mut();
-    let mut dxz = vec![0.0; xz.len()];
-    seg.evaluate(&mut ws, t, &xz, &mut dxz, true);
-    dx.copy_from_slice(&dxz[..x.len()]);
+    seg.evaluate(&mut ws, t, xz, dxz, true);
     if let Some((t, machine, quantity)) = seg.nonfinite.get() {
         return Err(SimError::NonFinite { t, machine, quantity });
     }

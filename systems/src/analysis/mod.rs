@@ -21,6 +21,7 @@
 
 pub mod cct;
 pub mod certify;
+pub mod modes;
 pub mod run;
 pub mod screen;
 pub mod sweep;
@@ -31,6 +32,7 @@ pub use cct::{
     Probe, Reclosing, case_cct, critical_clearing_time,
 };
 pub use certify::{CertificateSummary, MachineCertificateSummary, certify};
+pub use modes::{ModalAnalysis, Mode, Participation, modes};
 pub use run::{
     Prepared, Run, controls, design, ideal_valve_options, prepare, run_setup, simulate_case,
     simulate_case_from, verdict_check,
@@ -80,6 +82,13 @@ pub enum AnalysisError {
         file: PathBuf,
         context: String,
         source: CertificateError,
+    },
+    /// The closed loop could not be linearized at its steady state ([`modes::modes`]).
+    #[error("{}: {context}: linearization: {problem}", file.display())]
+    Linearization {
+        file: PathBuf,
+        context: String,
+        problem: String,
     },
     /// A bad CCT setting (command-line flag or `[cct]` key).
     #[error("CCT option `{option}`: {problem}")]

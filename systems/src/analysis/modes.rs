@@ -1,0 +1,349 @@
+//! Small-signal modes of a scenario's closed loop at its steady state (`docs/analysis.md`,
+//! "Modes of the closed loop").
+//!
+//! The Jacobian `A = ∂f/∂x` of the whole closed loop (the plant's states and the field laws'
+//! own states, every controller of the run as it drives the plant) is taken by central
+//! differences at the steady state on the intact network, with the disturbance off. Its
+//! eigenvalues are the modes; for each, the participation factor of state k is
+//! `|v_k w_k| / Σ_j |v_j w_j|` with `v`, `w` the right and left eigenvectors (`A v = λ v`,
+//! `wᵀ A = λ wᵀ`). A state whose own derivative is identically zero at the point (a frozen
+//! exciter, a held turbine) is left out: its row of A is zero, so it only adds an eigenvalue 0
+//! and moves no other mode.
+//!
+//! The laws are linearized as evaluated continuously: a sampled law's hold is not in the
+//! Jacobian. Limits are the plant's at the steady state; a limit that binds there makes the
+//! linearization one-sided, and the residual `|f(x0)|` is reported so that a point that is not
+//! an equilibrium shows.
+
+use faer::c64;
+use faer::linalg::solvers::DenseSolveCore;
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+use super::AnalysisError;
+use super::run::{Prepared, context, controls, run_setup};
+use crate::cases::{Case, ControllerKind, LineReading};
+use crate::design_file::DesignedLoop;
+use crate::plant::{Quantity, closed_loop_rhs, closed_loop_state, closed_loop_state_quantities};
+
+/// Relative step of the central differences: `h_k = STEP · max(1, |x_k|)`. The truncation
+/// error is of order `h²` and the round-off of order `ε/h`, both near 1e-10 here.
+const STEP: f64 = 1e-6;
+
+/// A real part this small against `|λ|` is zero to the accuracy of the differences.
+pub const MARGINAL: f64 = 1e-7;
+
+/// An eigenvalue this small (1/s) is zero: a reference angle, a free integrator. A repeated
+/// zero eigenvalue (the angle and speed of a network without an infinite bus or damping) is a
+/// Jordan block, which the differences' round-off of about 1e-10 splits by
+/// `√(1e-10 ‖A‖)`, up to 1e-4 s⁻¹ here; and a time constant of a thousand seconds is beyond any
+/// transient study.
+pub const ZERO: f64 = 1e-3;
+
+/// How many states name a mode (its largest participation factors).
+const PARTICIPANTS: usize = 3;
+
+/// One state's share of a mode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Participation {
+    pub machine: String,
+    /// The state's name in its model (`delta`, `psi_kd`, `exciter.vr`, `zeta`).
+    pub state: String,
+    /// The normalized participation factor (the mode's factors sum to 1).
+    pub factor: f64,
+}
+
+/// One eigenvalue of the closed loop. Of a complex pair, only the one with `Im λ > 0` is
+/// listed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Mode {
+    /// `Re λ` (1/s).
+    pub real: f64,
+    /// `Im λ` (rad/s).
+    pub imag: f64,
+    /// `Im λ / 2π` (Hz).
+    pub frequency_hz: f64,
+    /// `−Re λ / |λ|`: 1 for a real negative eigenvalue, negative for an unstable mode; `None`
+    /// for `|λ| ≤` [`ZERO`] (a reference angle, two integrators on one quantity), where it is
+    /// undefined.
+    pub damping_ratio: Option<f64>,
+    /// `Re λ > 0` beyond the Jacobian's accuracy ([`MARGINAL`] of `|λ|`, at least of 1 s⁻¹),
+    /// and `|λ| >` [`ZERO`]: an undamped swing of a lossless machine (`Re λ = 0`) or a reference
+    /// angle is not unstable, whatever the sign of its round-off.
+    pub unstable: bool,
+    /// The states with the largest participation factors, largest first (empty for a mode
+    /// beyond the `described` ones).
+    pub participation: Vec<Participation>,
+}
+
+/// The modes of one controller's closed loop.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModalAnalysis {
+    pub controller: ControllerKind,
+    /// States in the Jacobian (the plant's and the laws' own, frozen ones left out).
+    pub states: usize,
+    /// States left out because their derivative is identically zero (frozen or held).
+    pub frozen_states: usize,
+    /// `max_k |f_k(x0)|` at the linearization point (0 at an equilibrium, up to round-off).
+    pub residual: f64,
+    /// Every mode, the rightmost (least stable) first.
+    pub modes: Vec<Mode>,
+}
+
+impl ModalAnalysis {
+    /// The unstable modes ([`Mode::unstable`]).
+    pub fn unstable(&self) -> impl Iterator<Item = &Mode> {
+        self.modes.iter().filter(|m| m.unstable)
+    }
+}
+
+/// The modes of `kind`'s closed loop in `case` at its steady state (see the module's text);
+/// the participation factors of the `described` least stable ones (each costs two complex
+/// LU factorizations of the Jacobian's size).
+pub fn modes(
+    case: &Case,
+    prepared: &Prepared,
+    kind: ControllerKind,
+    design: Option<&DesignedLoop>,
+    described: usize,
+) -> Result<ModalAnalysis, AnalysisError> {
+    let fail = |problem: String| AnalysisError::Linearization {
+        file: case.source.clone(),
+        context: context(LineReading::Single, kind),
+        problem,
+    };
+    let (plant, _) = run_setup(case, prepared, kind)?;
+    let plant = plant.as_ref();
+    let op = &prepared.op;
+    let controls = controls(case, prepared, kind, design)?;
+    let net = plant
+        .reduce_intact()
+        .map_err(|e| fail(format!("the intact network: {e}")))?;
+    let t = prepared.study.scenario.t_start;
+    let x0 = closed_loop_state(plant, &net, op, &controls, t, &op.state).map_err(|e| fail(e.to_string()))?;
+    let d = vec![0.0; plant.n_machines()];
+    let f = |x: &[f64]| -> Result<Vec<f64>, AnalysisError> {
+        let mut dx = vec![0.0; x.len()];
+        closed_loop_rhs(plant, &net, op, &controls, &d, t, x, &mut dx).map_err(|e| fail(e.to_string()))?;
+        Ok(dx)
+    };
+    let n = x0.len();
+    let f0 = f(&x0)?;
+    let residual = f0.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let mut jacobian = DMatrix::<f64>::zeros(n, n);
+    let mut x = x0.clone();
+    for k in 0..n {
+        let h = STEP * x0[k].abs().max(1.0);
+        x[k] = x0[k] + h;
+        let up = f(&x)?;
+        x[k] = x0[k] - h;
+        let down = f(&x)?;
+        x[k] = x0[k];
+        for (r, (a, b)) in up.iter().zip(&down).enumerate() {
+            jacobian[(r, k)] = (a - b) / (2.0 * h);
+        }
+    }
+    // A state whose derivative is identically zero (exactly, not up to a tolerance: a held
+    // input's state has no right-hand side at all) only adds an eigenvalue 0.
+    let kept: Vec<usize> = (0..n)
+        .filter(|&r| jacobian.row(r).iter().any(|&v| v != 0.0))
+        .collect();
+    let a = DMatrix::from_fn(kept.len(), kept.len(), |r, c| jacobian[(kept[r], kept[c])]);
+    let quantities = closed_loop_state_quantities(plant, &controls);
+    let names: Vec<(String, String)> = kept
+        .iter()
+        .map(|&k| {
+            quantities.get(k).map_or_else(
+                || ("?".into(), format!("state {k}")),
+                |(i, q)| (plant.machines()[*i].name.clone(), state_name(q)),
+            )
+        })
+        .collect();
+    let modes = decompose(a, described)
+        .map_err(fail)?
+        .into_iter()
+        .map(|(l, shares)| {
+            let norm = l.re.hypot(l.im);
+            Mode {
+                real: l.re,
+                imag: l.im,
+                frequency_hz: l.im / std::f64::consts::TAU,
+                damping_ratio: (norm > ZERO).then(|| -l.re / norm),
+                unstable: norm > ZERO && l.re > MARGINAL * norm.max(1.0),
+                participation: (shares.into_iter())
+                    .map(|(k, factor)| Participation {
+                        machine: names[k].0.clone(),
+                        state: names[k].1.clone(),
+                        factor,
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    Ok(ModalAnalysis {
+        controller: kind,
+        states: kept.len(),
+        frozen_states: n - kept.len(),
+        residual,
+        modes,
+    })
+}
+
+/// Scales `a` in place by a diagonal similarity `D⁻¹ a D` (powers of 2, exact) until each
+/// state's row and column have comparable norms (Parlett and Reinsch's balancing, as LAPACK's
+/// `gebal` without its permutations).
+fn balance(a: &mut DMatrix<f64>) {
+    let n = a.nrows();
+    for _sweep in 0..100 {
+        let mut converged = true;
+        for i in 0..n {
+            let off = |entry: &dyn Fn(usize) -> f64| -> f64 {
+                (0..n).filter(|&k| k != i).map(|k| entry(k).abs()).sum()
+            };
+            let (mut c, r) = (off(&|k| a[(k, i)]), off(&|k| a[(i, k)]));
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            while c < r / 2.0 {
+                f *= 2.0;
+                c *= 4.0;
+            }
+            while c >= r * 2.0 {
+                f /= 2.0;
+                c /= 4.0;
+            }
+            if (c + r) / f < 0.95 * s {
+                converged = false;
+                a.row_mut(i).iter_mut().for_each(|x| *x /= f);
+                a.column_mut(i).iter_mut().for_each(|x| *x *= f);
+            }
+        }
+        if converged {
+            return;
+        }
+    }
+}
+
+/// A state's name in its model.
+fn state_name(q: &Quantity) -> String {
+    match q {
+        Quantity::State(s) | Quantity::LawState(s) => (*s).to_string(),
+        Quantity::SlotState(s) => s.to_string(),
+        Quantity::FieldCommand => "field command".into(),
+        Quantity::ValveCommand => "valve command".into(),
+    }
+}
+
+/// A mode's largest participation factors: `(state, factor)`, largest first.
+type Shares = Vec<(usize, f64)>;
+
+/// The eigenvalues of `a` with `Im λ ≥ 0`, the rightmost first, each with its largest
+/// participation factors (for the `described` first ones; empty for the others).
+fn decompose(mut a: DMatrix<f64>, described: usize) -> Result<Vec<(c64, Shares)>, String> {
+    // Balanced, the Jacobian's rows and columns are of one size, though its modes span five
+    // orders of magnitude; the eigenvalues are the same, and so are the participation factors
+    // (`v_k w_k` is invariant under a diagonal similarity).
+    balance(&mut a);
+    let m = a.nrows();
+    let eigen = faer::Mat::<f64>::from_fn(m, m, |r, c| a[(r, c)])
+        .eigen()
+        .map_err(|e| format!("the eigenvalues of the {m}×{m} Jacobian: {e:?}"))?;
+    let (values, right) = (eigen.S(), eigen.U());
+    // The left eigenvectors are the rows of V⁻¹ (`V⁻¹ A = Λ V⁻¹`).
+    let left = right.partial_piv_lu().inverse();
+    let mut order: Vec<usize> = (0..m).filter(|&k| values[k].im >= 0.0).collect();
+    if let Some(&k) = order
+        .iter()
+        .find(|&&k| !(values[k].re.is_finite() && values[k].im.is_finite()))
+    {
+        return Err(format!(
+            "the Jacobian has a non-finite eigenvalue {:?}",
+            values[k]
+        ));
+    }
+    order.sort_by(|&p, &q| {
+        (values[q].re.total_cmp(&values[p].re)).then(values[q].im.total_cmp(&values[p].im))
+    });
+    Ok(order
+        .into_iter()
+        .enumerate()
+        .map(|(rank, k)| {
+            let shares = if rank < described {
+                let factors: Vec<f64> = (0..m).map(|s| (right[(s, k)] * left[(k, s)]).norm()).collect();
+                largest_shares(&factors)
+            } else {
+                Vec::new()
+            };
+            (values[k], shares)
+        })
+        .collect())
+}
+
+/// The [`PARTICIPANTS`] largest of a mode's participation factors `|v_k w_k|`, normalized to
+/// sum to 1 over all states, largest first; empty if they do not sum to a positive number.
+fn largest_shares(factors: &[f64]) -> Shares {
+    let total: f64 = factors.iter().sum();
+    if !(total.is_finite() && total > 0.0) {
+        return Vec::new();
+    }
+    let mut ranked: Vec<(usize, f64)> = factors.iter().map(|v| v / total).enumerate().collect();
+    ranked.sort_by(|x, y| y.1.total_cmp(&x.1).then(x.0.cmp(&y.0)));
+    ranked.truncate(PARTICIPANTS);
+    ranked
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each eigenvalue of a triangular matrix with one-way couplings and distinct eigenvalues
+    /// belongs mostly to its own state; they come rightmost first.
+    #[test]
+    fn a_decoupled_mode_belongs_to_its_own_state() {
+        let a = DMatrix::from_row_slice(3, 3, &[-1.0, 0.0, 0.0, 0.0, -5.0, 0.0, 0.0, 0.0, -20.0]);
+        let modes = decompose(a, 3).unwrap();
+        for (k, (l, shares)) in modes.iter().enumerate() {
+            assert!(
+                (l.re - [-1.0, -5.0, -20.0][k]).abs() < 1e-12 && l.im == 0.0,
+                "{l:?}"
+            );
+            assert_eq!(shares[0].0, k, "{shares:?}");
+            assert!((shares[0].1 - 1.0).abs() < 1e-12, "{shares:?}");
+        }
+    }
+
+    /// An oscillator `x'' = −ω² x − 2ζω x'` is one mode whose two states share it equally,
+    /// listed once (`Im λ > 0`), with its damping.
+    #[test]
+    fn an_oscillators_states_share_its_mode() {
+        let (w, zeta) = (7.0, 0.1);
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * zeta * w]);
+        let modes = decompose(a, 1).unwrap();
+        assert_eq!(modes.len(), 1);
+        let (l, shares) = &modes[0];
+        assert!((l.re + zeta * w).abs() < 1e-12, "{l:?}");
+        assert!((l.im - w * (1.0 - zeta * zeta).sqrt()).abs() < 1e-12, "{l:?}");
+        assert!(shares.iter().all(|(_, f)| (f - 0.5).abs() < 1e-12), "{shares:?}");
+    }
+
+    /// Balancing is a similarity: a badly scaled matrix keeps its eigenvalues and becomes one
+    /// whose rows and columns are of one size.
+    #[test]
+    fn balancing_keeps_the_eigenvalues() {
+        let a = DMatrix::from_row_slice(3, 3, &[-1.0, 1e6, 0.0, 1e-6, -2.0, 3e5, 0.0, 1e-5, -3.0]);
+        let mut b = a.clone();
+        balance(&mut b);
+        let largest = |m: &DMatrix<f64>| m.iter().fold(0.0_f64, |x, v| x.max(v.abs()));
+        assert!(largest(&b) < 1e3, "{b}");
+        let eig = |m: DMatrix<f64>| {
+            let mut v: Vec<f64> = decompose(m, 0).unwrap().iter().map(|(l, _)| l.re).collect();
+            v.sort_by(f64::total_cmp);
+            v
+        };
+        for (x, y) in eig(a).iter().zip(eig(b)) {
+            assert!((x - y).abs() < 1e-9 * x.abs().max(1.0), "{x} {y}");
+        }
+    }
+}
