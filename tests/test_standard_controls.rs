@@ -62,6 +62,49 @@ fn ieee39_law_designed_on_one_axis_loses_on_genrou() {
     );
 }
 
+/// The practical design (gains of the order of 1e3, docs/theory.md §7) on the same GENROU
+/// machines: the law holds the fault with smaller swings than the standard controls but does
+/// not settle. Its field runs between its limits to the end: the closed loop is unstable at
+/// the steady state through GENROU's d-axis damper and the file's leakage reactances above
+/// X''d (docs/models.md §7, "The derived law on a library machine"; `tests/test_modes.rs`).
+#[test]
+fn ieee39_practical_design_on_genrou_holds_and_does_not_settle() {
+    assert_eq!(
+        verdicts("ieee39_practical_detailed.toml"),
+        pairs(&[
+            ("derived", "held, unsettled"),
+            ("standard", "held, settled"),
+            ("open_loop", "lost 33_1 1.350s"),
+        ])
+    );
+}
+
+/// IEEE 39's `.dyr` data put the leakage reactance above X''d on 8 of the 9 GENROU machines a
+/// scenario runs: accepted, and named in a warning where the GENROU model runs, not where the
+/// one-axis reduction replaces it.
+#[test]
+fn a_negative_damper_leakage_is_named_where_genrou_runs() {
+    let warnings = |scenario: &str| {
+        let case = Case::load(root().join("data/scenarios").join(scenario)).unwrap();
+        case.imported.map(|i| i.warnings).unwrap_or_default()
+    };
+    let leakage = |w: &Vec<String>| {
+        w.iter()
+            .filter(|w| w.contains("Xl above X''d"))
+            .cloned()
+            .collect::<Vec<_>>()
+    };
+    let detailed = leakage(&warnings("ieee39_practical_detailed.toml"));
+    assert_eq!(detailed.len(), 1, "{detailed:?}");
+    assert!(
+        detailed[0]
+            .contains("on 8 of 9 GENROU/GENSAL machines (30:1, 31:1, 32:1, 33:1, 34:1, 36:1, 37:1, 38:1)"),
+        "{detailed:?}"
+    );
+    assert!(leakage(&warnings("ieee39_practical.toml")).is_empty());
+    assert!(leakage(&warnings("npcc.toml")).is_empty());
+}
+
 /// The other shipped networks with their own controls.
 #[test]
 fn the_shipped_networks_with_their_own_controls() {

@@ -234,6 +234,32 @@ impl Imported {
         })
     }
 
+    /// A warning naming the GENROU and GENSAL machines whose leakage reactance `Xl` is above
+    /// `X''d` (`None` if there are none), for a scenario that runs those models. The model
+    /// accepts such data, but its subtransient flux `ψ''_d = γ_d1 E'_q + (1 − γ_d1) ψ_kd` then
+    /// weighs `E'_q` with a negative `γ_d1 = (X''d − Xl)/(X'd − Xl)`: a field law designed
+    /// without the damper may be unstable on it (`docs/models.md` §7, "The derived law on a
+    /// library machine").
+    pub fn negative_damper_leakage(&self) -> Option<String> {
+        let records: Vec<&grid::dyr::Record> = (self.dyr.of_role(grid::dyr::Role::Machine))
+            .filter(|r| matches!(r.model.name, "GENROU" | "GENSAL"))
+            .filter(|r| self.dynamic().any(|m| m.bus == r.bus && m.id == r.id))
+            .collect();
+        let named: Vec<String> = (records.iter())
+            .filter(|r| r.get("Xl") > r.get("X''d"))
+            .map(|r| format!("{}:{}", r.bus, r.id))
+            .collect();
+        (!named.is_empty()).then(|| {
+            format!(
+                "{}: Xl above X''d on {} of {} GENROU/GENSAL machines ({}): accepted, but the subtransient flux then moves first against E'_q (a negative damper leakage, docs/models.md §2)",
+                self.dynamics_file.display(),
+                named.len(),
+                records.len(),
+                named.join(", ")
+            )
+        })
+    }
+
     /// The `.dyr` machines of the plant's machines, in plant order (the infinite buses left
     /// out).
     pub fn dynamic(&self) -> impl Iterator<Item = &Machine> {

@@ -85,6 +85,9 @@ impl Loader<'_> {
             None => None,
         };
         let mut warnings = imported.warnings.clone();
+        if models == Some(MachineModels::Detailed) {
+            warnings.extend(imported.negative_damper_leakage());
+        }
         if models.is_none() && !imported.machines.controls.is_empty() {
             let records: Vec<String> = imported
                 .machines
