@@ -5,7 +5,8 @@
 //! `data/scenarios/ieee39_practical_detailed.toml`) runs the scenario's `derived` controller
 //! with every GENROU record's `T''d0` as the `.dyr` file has it, then set to 20, 10, 5 and 1 ms;
 //! with `X''d = X'd` (the damper without effect on the d axis); and with the leakage reactance
-//! `Xl` set to half of `X''d`. Everything else is the scenario's own. For each it prints the
+//! `Xl` set to half of `X''d`; and with the q axis's transient time constant `T'q0` at 0.05 s
+//! and at 100 s. Everything else is the scenario's own. For each it prints the
 //! simulation's verdict and the closed loop's least stable mode at the steady state
 //! (`pgdsl modes`). Each variant's `.dyr` file and scenario are written to a directory under
 //! the system's temporary directory, which is removed afterwards.
@@ -28,6 +29,7 @@ const DEFAULT: &str = "data/scenarios/ieee39_practical_detailed.toml";
 /// The GENROU record's fields after `BUS 'GENROU' ID`: T'do, T''do, T'qo, T''qo, H, D, Xd, Xq,
 /// X'd, X'q, X''d, Xl, S(1.0), S(1.2).
 const T_PP_D0: usize = 1;
+const T_P_Q0: usize = 2;
 const X_P_D: usize = 8;
 const X_PP_D: usize = 10;
 const X_L: usize = 11;
@@ -39,6 +41,7 @@ enum Damper {
     TimeConstant(f64),
     NoEffect,
     HalfLeakage,
+    QAxisTimeConstant(f64),
 }
 
 impl Damper {
@@ -48,6 +51,7 @@ impl Damper {
             Damper::TimeConstant(t) => format!("T''d0 = {:.0} ms", t * 1e3),
             Damper::NoEffect => "X''d = X'd".into(),
             Damper::HalfLeakage => "Xl = X''d / 2".into(),
+            Damper::QAxisTimeConstant(t) => format!("T'q0 = {t} s"),
         }
     }
 
@@ -67,6 +71,7 @@ impl Damper {
                 let x = fields[X_PP_D].parse::<f64>().map_err(|e| format!("X''d: {e}"))?;
                 fields[X_L] = format!("{}", x / 2.0);
             }
+            Damper::QAxisTimeConstant(t) => fields[T_P_Q0] = format!("{t}"),
         }
         Ok(())
     }
@@ -129,6 +134,8 @@ fn run(path: &Path) -> Result<(), String> {
         Damper::TimeConstant(0.001),
         Damper::NoEffect,
         Damper::HalfLeakage,
+        Damper::QAxisTimeConstant(0.05),
+        Damper::QAxisTimeConstant(100.0),
     ];
     let outcome = variants.iter().try_for_each(|&damper| {
         let dyr_path = work.join("machines.dyr");

@@ -1,6 +1,6 @@
 //! The small-signal modes of a scenario's closed loop (`systems::analysis::modes`,
-//! docs/analysis.md "Modes of the closed loop"): against the closed form of a single machine
-//! on an infinite bus, and against what the simulations of IEEE 39 show.
+//! docs/analysis.md "`pgdsl modes`: modes of the closed loop"): against the closed form of a
+//! single machine on an infinite bus, and against what the simulations of IEEE 39 show.
 
 use std::path::{Path, PathBuf};
 
@@ -35,7 +35,7 @@ fn a_machine_on_an_infinite_bus_has_its_closed_form_modes() {
     assert_eq!(a.modes.len(), 2, "{a:?}");
     let (pair, decay) = (&a.modes[0], &a.modes[1]);
     assert!(
-        pair.real.abs() < 1e-6 && (pair.imag / swing - 1.0).abs() < 1e-7,
+        pair.real.abs() < 1e-7 && (pair.imag / swing - 1.0).abs() < 1e-7,
         "{pair:?} against ±j{swing}"
     );
     assert!(

@@ -135,7 +135,7 @@ pub use scenario::{Disturbance, EventAction, Scenario, TimedEvent};
 pub use sim::{
     ATOL_MAX, LossOfSynchronism, MAX_STEPS_PER_SEGMENT_MAX, Outcome, RTOL_MAX, RTOL_MIN, STRETCH_BYTES,
     SYNC_LOSS_THRESHOLD_MAX_DEG, SimOptions, SimResult, SimStats, Solver, closed_loop_derivative,
-    closed_loop_rhs, closed_loop_state, closed_loop_state_quantities, simulate, simulate_from, stretch_steps,
+    closed_loop_rhs, closed_loop_state, closed_loop_state_names, simulate, simulate_from, stretch_steps,
 };
 pub use state::{MachineState, STATES_PER_MACHINE, StateVar, state_index};
 pub use summary::{MachineSummary, RunSummary, SettleEnvelope};

@@ -36,7 +36,8 @@ create_exception!(
     _pgdsl,
     SimulationError,
     PgdslError,
-    "A simulation that failed (solver, a non-finite value, the certificate along a run, the linearization of a closed loop)."
+    "A simulation that failed (solver, a non-finite value, the certificate along a run, the \
+     linearization of a closed loop)."
 );
 
 /// The exception of an analysis error.

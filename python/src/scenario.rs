@@ -13,7 +13,7 @@ use serde::Serialize;
 use systems::analysis::screen::{Screening, Shard, ShardSpec, merge, recheck};
 use systems::analysis::{
     AnalysisError, Cct, CctOptions, Interrupt, Prepared, Reclosing, Screen, ScreenOptions, Sweep, case_cct,
-    design, modes, prepare,
+    case_modes, design, prepare,
 };
 use systems::cases::{Case, ControllerKind, LineReading};
 use systems::design_file::DesignedLoop;
@@ -184,14 +184,7 @@ impl Scenario {
     /// `count` least stable modes of each.
     #[pyo3(signature = (count=10))]
     fn modes(&self, count: usize) -> PyResult<String> {
-        let case = &self.case;
-        let design = design(case, &case.controller.run).map_err(errors::analysis)?;
-        let prepared = prepare(case, LineReading::Single).map_err(errors::case)?;
-        let analyses = (case.controller.run.iter())
-            .map(|&kind| modes(case, &prepared, kind, design.as_ref(), count))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(errors::analysis)?;
-        json(&analyses)
+        json(&case_modes(&self.case, count).map_err(errors::analysis)?)
     }
 
     /// The CCT of the scenario's fault for every reading and controller (JSON rows, as

@@ -1,15 +1,15 @@
 //! `pgdsl modes <scenario.toml> [--controller K]... [--count N] [--json]`: the small-signal
 //! modes of each controller's closed loop at the scenario's steady state, the least stable
-//! first, with the states that take part in each (`docs/analysis.md`, "Modes of the closed
-//! loop").
+//! first, with the states that take part in each (`docs/analysis.md`, "`pgdsl modes`: modes of
+//! the closed loop").
 
 use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
 use serde::Serialize;
-use systems::analysis::{ModalAnalysis, design, modes, prepare};
-use systems::cases::{Case, LineReading};
+use systems::analysis::{ModalAnalysis, case_modes};
+use systems::cases::Case;
 
 use super::{CliError, case_warnings, selected, write_warnings};
 
@@ -39,11 +39,7 @@ struct Report<'a> {
 
 pub fn run(args: &ModesArgs, out: &mut impl Write) -> Result<(), CliError> {
     let case = selected(Case::load(&args.scenario)?, &args.controllers)?;
-    let design = design(&case, &case.controller.run)?;
-    let prepared = prepare(&case, LineReading::Single)?;
-    let analyses = (case.controller.run.iter())
-        .map(|&kind| modes(&case, &prepared, kind, design.as_ref(), args.count))
-        .collect::<Result<Vec<_>, _>>()?;
+    let analyses = case_modes(&case, args.count)?;
     let warnings = case_warnings(&case);
     if args.json {
         let report = Report {

@@ -246,12 +246,15 @@ impl Imported {
             .filter(|r| self.dynamic().any(|m| m.bus == r.bus && m.id == r.id))
             .collect();
         let named: Vec<String> = (records.iter())
-            .filter(|r| r.get("Xl") > r.get("X''d"))
+            // γ_d1 < 0 needs X''d < Xl < X'd (above X'd it is positive again, above 1).
+            .filter(|r| r.get("X''d") < r.get("Xl") && r.get("Xl") < r.get("X'd"))
             .map(|r| format!("{}:{}", r.bus, r.id))
             .collect();
         (!named.is_empty()).then(|| {
             format!(
-                "{}: Xl above X''d on {} of {} GENROU/GENSAL machines ({}): accepted, but the subtransient flux then moves first against E'_q (a negative damper leakage, docs/models.md §2)",
+                "{}: Xl above X''d on {} of {} GENROU/GENSAL machines ({}): accepted, but the \
+                 subtransient flux then moves first against E'_q (a negative damper leakage, \
+                 docs/models.md §2)",
                 self.dynamics_file.display(),
                 named.len(),
                 records.len(),

@@ -12,9 +12,7 @@ pub use integrate::{STRETCH_BYTES, stretch_steps};
 pub use options::{
     ATOL_MAX, MAX_STEPS_PER_SEGMENT_MAX, RTOL_MAX, RTOL_MIN, SYNC_LOSS_THRESHOLD_MAX_DEG, SimOptions, Solver,
 };
-pub use pointwise::{
-    closed_loop_derivative, closed_loop_rhs, closed_loop_state, closed_loop_state_quantities,
-};
+pub use pointwise::{closed_loop_derivative, closed_loop_rhs, closed_loop_state, closed_loop_state_names};
 pub use segment::LossOfSynchronism;
 
 use std::cell::{Cell, RefCell};

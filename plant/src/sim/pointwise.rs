@@ -29,26 +29,17 @@ pub fn closed_loop_derivative(
     x: &[f64],
     dx: &mut [f64],
 ) -> Result<Vec<MachineSample>, SimError> {
-    check_point(plant, op, controls, d, t)?;
-    if x.len() != plant.n_states() || dx.len() != plant.n_states() {
+    if dx.len() != plant.n_states() {
         return Err(SimError::StateLength {
             expected: plant.n_states(),
-            got: x.len().min(dx.len()),
+            got: dx.len(),
         });
     }
-    super::finite_inputs(plant, x, op)?;
+    check_disturbance(plant, d)?;
     // A law's own states at their initial values at (t, x).
-    let law_states = LawStates::of(plant, controls);
-    let mut xz = x.to_vec();
-    xz.resize(x.len() + law_states.len(), 0.0);
-    RunControls {
-        plant,
-        op,
-        controls,
-        law_states: &law_states,
-    }
-    .initialize_law_states(net, t, &mut xz)?;
+    let xz = closed_loop_state(plant, net, op, controls, t, x)?;
     let mut dxz = vec![0.0; xz.len()];
+    let law_states = LawStates::of(plant, controls);
     let samples = evaluate_at(plant, net, op, controls, &law_states, d, t, &xz, &mut dxz)?;
     dx.copy_from_slice(&dxz[..x.len()]);
     Ok(samples)
@@ -65,6 +56,7 @@ pub fn closed_loop_state(
     t: f64,
     x: &[f64],
 ) -> Result<Vec<f64>, SimError> {
+    check_point(plant, op, controls, t)?;
     if x.len() != plant.n_states() {
         return Err(SimError::StateLength {
             expected: plant.n_states(),
@@ -85,19 +77,23 @@ pub fn closed_loop_state(
     Ok(xz)
 }
 
-/// Each entry of [`closed_loop_state`]'s vector: its machine and what it is (a plant state, or
-/// a field law's own state).
-pub fn closed_loop_state_quantities(plant: &Plant, controls: &[MachineControl]) -> Vec<(usize, Quantity)> {
-    let law_states = LawStates::of(plant, controls);
-    let plant_states = (0..plant.n_states()).filter_map(|k| plant.state_quantity(k));
-    let laws = (law_states.ranges.iter().enumerate()).flat_map(|(i, r)| {
-        (0..r.len()).map(move |k| {
-            (
-                i,
-                Quantity::LawState(LawStates::name(controls, i, k).unwrap_or("state")),
-            )
+/// Each entry of [`closed_loop_state`]'s vector: its machine and its name in its model
+/// (`delta`, `psi_kd`, `exciter.vr`; a field law's own state as its trace column names it,
+/// `zeta` or `state<k>`). `None` for an index the plant cannot name.
+pub fn closed_loop_state_names(plant: &Plant, controls: &[MachineControl]) -> Vec<Option<(usize, String)>> {
+    let plant_states = (0..plant.n_states()).map(|k| {
+        plant.state_quantity(k).map(|(i, q)| {
+            let name = match q {
+                Quantity::State(s) | Quantity::LawState(s) => s.to_string(),
+                Quantity::SlotState(s) => s.to_string(),
+                Quantity::FieldCommand => "field command".into(),
+                Quantity::ValveCommand => "valve command".into(),
+            };
+            (i, name)
         })
     });
+    let laws = (LawStates::of(plant, controls).trace_columns(controls).into_iter())
+        .map(|c| Some((c.machine, c.name)));
     plant_states.chain(laws).collect()
 }
 
@@ -116,7 +112,8 @@ pub fn closed_loop_rhs(
     xz: &[f64],
     dxz: &mut [f64],
 ) -> Result<(), SimError> {
-    check_point(plant, op, controls, d, t)?;
+    check_point(plant, op, controls, t)?;
+    check_disturbance(plant, d)?;
     let law_states = LawStates::of(plant, controls);
     let n = plant.n_states() + law_states.len();
     if xz.len() != n || dxz.len() != n {
@@ -126,15 +123,25 @@ pub fn closed_loop_rhs(
         });
     }
     super::finite_inputs(plant, &xz[..plant.n_states()], op)?;
+    if let Some((k, &v)) = law_states
+        .all(xz)
+        .iter()
+        .enumerate()
+        .find(|(_, v)| !v.is_finite())
+    {
+        return Err(SimError::NonFiniteInput {
+            what: format!("the field laws' state #{k}"),
+            value: v,
+        });
+    }
     evaluate_at(plant, net, op, controls, &law_states, d, t, xz, dxz).map(|_| ())
 }
 
-/// The counts and the finiteness of a point's inputs other than the state.
+/// The counts of a point's controls and operating point, and its time.
 fn check_point(
     plant: &Plant,
     op: &OperatingPoint,
     controls: &[MachineControl],
-    d: &[f64],
     t: f64,
 ) -> Result<(), SimError> {
     let n = plant.n_machines();
@@ -144,25 +151,32 @@ fn check_point(
             got: controls.len(),
         });
     }
-    if d.len() != n || op.machines.len() != n {
+    if op.machines.len() != n {
         return Err(SimError::InvalidScenario {
-            problem: format!(
-                "need {n} disturbance values and operating-point machines, got {} and {}",
-                d.len(),
-                op.machines.len()
-            ),
-        });
-    }
-    if let Some((i, &v)) = d.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(SimError::NonFiniteInput {
-            what: format!("disturbance of machine #{i}"),
-            value: v,
+            problem: format!("need {n} operating-point machines, got {}", op.machines.len()),
         });
     }
     if !t.is_finite() {
         return Err(SimError::NonFiniteInput {
             what: "time t".into(),
             value: t,
+        });
+    }
+    Ok(())
+}
+
+/// One finite disturbance value per machine.
+fn check_disturbance(plant: &Plant, d: &[f64]) -> Result<(), SimError> {
+    let n = plant.n_machines();
+    if d.len() != n {
+        return Err(SimError::InvalidScenario {
+            problem: format!("need {n} disturbance values, got {}", d.len()),
+        });
+    }
+    if let Some((i, &v)) = d.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(SimError::NonFiniteInput {
+            what: format!("disturbance of machine #{i}"),
+            value: v,
         });
     }
     Ok(())

@@ -32,7 +32,7 @@ pub use cct::{
     Probe, Reclosing, case_cct, critical_clearing_time,
 };
 pub use certify::{CertificateSummary, MachineCertificateSummary, certify};
-pub use modes::{ModalAnalysis, Mode, Participation, modes};
+pub use modes::{ModalAnalysis, Mode, Participation, case_modes, modes};
 pub use run::{
     Prepared, Run, controls, design, ideal_valve_options, prepare, run_setup, simulate_case,
     simulate_case_from, verdict_check,

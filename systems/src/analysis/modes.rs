@@ -1,5 +1,5 @@
 //! Small-signal modes of a scenario's closed loop at its steady state (`docs/analysis.md`,
-//! "Modes of the closed loop").
+//! "`pgdsl modes`: modes of the closed loop").
 //!
 //! The Jacobian `A = ∂f/∂x` of the whole closed loop (the plant's states and the field laws'
 //! own states, every controller of the run as it drives the plant) is taken by central
@@ -24,10 +24,11 @@ use super::AnalysisError;
 use super::run::{Prepared, context, controls, run_setup};
 use crate::cases::{Case, ControllerKind, LineReading};
 use crate::design_file::DesignedLoop;
-use crate::plant::{Quantity, closed_loop_rhs, closed_loop_state, closed_loop_state_quantities};
+use crate::plant::{closed_loop_rhs, closed_loop_state, closed_loop_state_names};
 
 /// Relative step of the central differences: `h_k = STEP · max(1, |x_k|)`. The truncation
-/// error is of order `h²` and the round-off of order `ε/h`, both near 1e-10 here.
+/// error is of order `h² f'''` (1e-12 of the third derivative) and the round-off of order
+/// `ε/h ≈ 2e-10` of the right-hand side.
 const STEP: f64 = 1e-6;
 
 /// A real part this small against `|λ|` is zero to the accuracy of the differences.
@@ -67,7 +68,7 @@ pub struct Mode {
     /// for `|λ| ≤` [`ZERO`] (a reference angle, two integrators on one quantity), where it is
     /// undefined.
     pub damping_ratio: Option<f64>,
-    /// `Re λ > 0` beyond the Jacobian's accuracy ([`MARGINAL`] of `|λ|`, at least of 1 s⁻¹),
+    /// `Re λ > MARGINAL · max(|λ|, 1 s⁻¹)`, beyond the Jacobian's accuracy ([`MARGINAL`]),
     /// and `|λ| >` [`ZERO`]: an undamped swing of a lossless machine (`Re λ = 0`) or a reference
     /// angle is not unstable, whatever the sign of its round-off.
     pub unstable: bool,
@@ -82,7 +83,8 @@ pub struct ModalAnalysis {
     pub controller: ControllerKind,
     /// States in the Jacobian (the plant's and the laws' own, frozen ones left out).
     pub states: usize,
-    /// States left out because their derivative is identically zero (frozen or held).
+    /// States left out because their row of the Jacobian is exactly zero (frozen or held:
+    /// their derivative does not move with any state).
     pub frozen_states: usize,
     /// `max_k |f_k(x0)|` at the linearization point (0 at an equilibrium, up to round-off).
     pub residual: f64,
@@ -97,9 +99,18 @@ impl ModalAnalysis {
     }
 }
 
-/// The modes of `kind`'s closed loop in `case` at its steady state (see the module's text);
-/// the participation factors of the `described` least stable ones (each costs two complex
-/// LU factorizations of the Jacobian's size).
+/// The modes of every controller of `case`'s run list ([`modes`]), on the single reading.
+pub fn case_modes(case: &Case, described: usize) -> Result<Vec<ModalAnalysis>, AnalysisError> {
+    let design = super::run::design(case, &case.controller.run)?;
+    let prepared = super::run::prepare(case, LineReading::Single)?;
+    (case.controller.run.iter())
+        .map(|&kind| modes(case, &prepared, kind, design.as_ref(), described))
+        .collect()
+}
+
+/// The modes of `kind`'s closed loop in `case` at its steady state (see the module's text),
+/// with the participation factors of the `described` least stable ones (0: the eigenvalues
+/// alone, without eigenvectors).
 pub fn modes(
     case: &Case,
     prepared: &Prepared,
@@ -149,16 +160,13 @@ pub fn modes(
         .filter(|&r| jacobian.row(r).iter().any(|&v| v != 0.0))
         .collect();
     let a = DMatrix::from_fn(kept.len(), kept.len(), |r, c| jacobian[(kept[r], kept[c])]);
-    let quantities = closed_loop_state_quantities(plant, &controls);
-    let names: Vec<(String, String)> = kept
-        .iter()
-        .map(|&k| {
-            quantities.get(k).map_or_else(
-                || ("?".into(), format!("state {k}")),
-                |(i, q)| (plant.machines()[*i].name.clone(), state_name(q)),
-            )
+    let all_names = closed_loop_state_names(plant, &controls);
+    let names: Vec<(String, String)> = (kept.iter())
+        .map(|&k| match all_names.get(k) {
+            Some(Some((i, name))) => Ok((plant.machines()[*i].name.clone(), name.clone())),
+            _ => Err(fail(format!("state #{k} of the closed loop has no name"))),
         })
-        .collect();
+        .collect::<Result<_, _>>()?;
     let modes = decompose(a, described)
         .map_err(fail)?
         .into_iter()
@@ -226,16 +234,6 @@ fn balance(a: &mut DMatrix<f64>) {
     }
 }
 
-/// A state's name in its model.
-fn state_name(q: &Quantity) -> String {
-    match q {
-        Quantity::State(s) | Quantity::LawState(s) => (*s).to_string(),
-        Quantity::SlotState(s) => s.to_string(),
-        Quantity::FieldCommand => "field command".into(),
-        Quantity::ValveCommand => "valve command".into(),
-    }
-}
-
 /// A mode's largest participation factors: `(state, factor)`, largest first.
 type Shares = Vec<(usize, f64)>;
 
@@ -247,22 +245,22 @@ fn decompose(mut a: DMatrix<f64>, described: usize) -> Result<Vec<(c64, Shares)>
     // (`v_k w_k` is invariant under a diagonal similarity).
     balance(&mut a);
     let m = a.nrows();
-    let eigen = faer::Mat::<f64>::from_fn(m, m, |r, c| a[(r, c)])
-        .eigen()
-        .map_err(|e| format!("the eigenvalues of the {m}×{m} Jacobian: {e:?}"))?;
-    let (values, right) = (eigen.S(), eigen.U());
-    // The left eigenvectors are the rows of V⁻¹ (`V⁻¹ A = Λ V⁻¹`).
-    let left = right.partial_piv_lu().inverse();
-    let mut order: Vec<usize> = (0..m).filter(|&k| values[k].im >= 0.0).collect();
-    if let Some(&k) = order
-        .iter()
-        .find(|&&k| !(values[k].re.is_finite() && values[k].im.is_finite()))
-    {
-        return Err(format!(
-            "the Jacobian has a non-finite eigenvalue {:?}",
-            values[k]
-        ));
+    let matrix = faer::Mat::<f64>::from_fn(m, m, |r, c| a[(r, c)]);
+    let failed = |e| format!("the eigenvalues of the {m}×{m} Jacobian: {e:?}");
+    // The eigenvectors only when some mode is to be described.
+    let (values, vectors): (Vec<c64>, _) = if described == 0 {
+        (matrix.eigenvalues().map_err(failed)?, None)
+    } else {
+        let eigen = matrix.eigen().map_err(failed)?;
+        let values = (0..m).map(|k| eigen.S()[k]).collect();
+        // The left eigenvectors are the rows of V⁻¹ (`V⁻¹ A = Λ V⁻¹`).
+        let left = eigen.U().partial_piv_lu().inverse();
+        (values, Some((eigen.U().to_owned(), left)))
+    };
+    if let Some(l) = values.iter().find(|l| !(l.re.is_finite() && l.im.is_finite())) {
+        return Err(format!("the Jacobian has a non-finite eigenvalue {l:?}"));
     }
+    let mut order: Vec<usize> = (0..m).filter(|&k| values[k].im >= 0.0).collect();
     order.sort_by(|&p, &q| {
         (values[q].re.total_cmp(&values[p].re)).then(values[q].im.total_cmp(&values[p].im))
     });
@@ -270,11 +268,12 @@ fn decompose(mut a: DMatrix<f64>, described: usize) -> Result<Vec<(c64, Shares)>
         .into_iter()
         .enumerate()
         .map(|(rank, k)| {
-            let shares = if rank < described {
-                let factors: Vec<f64> = (0..m).map(|s| (right[(s, k)] * left[(k, s)]).norm()).collect();
-                largest_shares(&factors)
-            } else {
-                Vec::new()
+            let shares = match &vectors {
+                Some((right, left)) if rank < described => {
+                    let factors: Vec<f64> = (0..m).map(|s| (right[(s, k)] * left[(k, s)]).norm()).collect();
+                    largest_shares(&factors)
+                }
+                _ => Vec::new(),
             };
             (values[k], shares)
         })
@@ -298,11 +297,12 @@ fn largest_shares(factors: &[f64]) -> Shares {
 mod tests {
     use super::*;
 
-    /// Each eigenvalue of a triangular matrix with one-way couplings and distinct eigenvalues
-    /// belongs mostly to its own state; they come rightmost first.
+    /// Each eigenvalue of a triangular matrix belongs to its own state alone, couplings or
+    /// not: its right eigenvector vanishes below the state, its left one above. They come
+    /// rightmost first.
     #[test]
-    fn a_decoupled_mode_belongs_to_its_own_state() {
-        let a = DMatrix::from_row_slice(3, 3, &[-1.0, 0.0, 0.0, 0.0, -5.0, 0.0, 0.0, 0.0, -20.0]);
+    fn a_triangular_matrixs_modes_belong_to_their_own_states() {
+        let a = DMatrix::from_row_slice(3, 3, &[-1.0, 2.0, 0.5, 0.0, -5.0, 3.0, 0.0, 0.0, -20.0]);
         let modes = decompose(a, 3).unwrap();
         for (k, (l, shares)) in modes.iter().enumerate() {
             assert!(
@@ -328,22 +328,52 @@ mod tests {
         assert!(shares.iter().all(|(_, f)| (f - 0.5).abs() < 1e-12), "{shares:?}");
     }
 
-    /// Balancing is a similarity: a badly scaled matrix keeps its eigenvalues and becomes one
-    /// whose rows and columns are of one size.
+    /// Balancing brings a badly scaled matrix's rows and columns to one size each and keeps its
+    /// eigenvalues (against faer's on the matrix as it is); the participation factors of a
+    /// matrix and of a diagonal similarity of it are the same.
     #[test]
-    fn balancing_keeps_the_eigenvalues() {
-        let a = DMatrix::from_row_slice(3, 3, &[-1.0, 1e6, 0.0, 1e-6, -2.0, 3e5, 0.0, 1e-5, -3.0]);
+    fn balancing_and_scaling_change_neither_eigenvalues_nor_participation() {
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                -1.0, 1e6, 0.0, 2.0, 1e-6, -2.0, 3e5, 0.0, 0.0, 1e-5, -3.0, 1.0, 0.5, 0.0, 1.0, -4.0,
+            ],
+        );
         let mut b = a.clone();
         balance(&mut b);
-        let largest = |m: &DMatrix<f64>| m.iter().fold(0.0_f64, |x, v| x.max(v.abs()));
-        assert!(largest(&b) < 1e3, "{b}");
-        let eig = |m: DMatrix<f64>| {
-            let mut v: Vec<f64> = decompose(m, 0).unwrap().iter().map(|(l, _)| l.re).collect();
-            v.sort_by(f64::total_cmp);
-            v
-        };
-        for (x, y) in eig(a).iter().zip(eig(b)) {
-            assert!((x - y).abs() < 1e-9 * x.abs().max(1.0), "{x} {y}");
+        // Each state's off-diagonal row and column are within a factor of a few of each other
+        // (they were 1e11 apart).
+        for i in 0..4 {
+            let off = |v: Vec<f64>| -> f64 { (0..4).filter(|&k| k != i).map(|k| v[k].abs()).sum() };
+            let (c, r) = (
+                off(b.column(i).iter().copied().collect()),
+                off(b.row(i).iter().copied().collect()),
+            );
+            assert!(
+                (0.2..5.0).contains(&(c / r)),
+                "state {i}: column {c}, row {r}\n{b}"
+            );
+        }
+        let raw = faer::Mat::<f64>::from_fn(4, 4, |r, c| a[(r, c)])
+            .eigenvalues()
+            .unwrap();
+        let ours = decompose(a.clone(), 0).unwrap();
+        for (l, _) in &ours {
+            let nearest = raw.iter().map(|r| (r - l).norm()).fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-9 * l.norm().max(1.0), "{l:?} not among {raw:?}");
+        }
+        let d = [1.0, 1e3, 1e-2, 7.0];
+        let scaled = DMatrix::from_fn(4, 4, |r, c| a[(r, c)] * d[c] / d[r]);
+        for ((l, p), (m, q)) in decompose(a, 4)
+            .unwrap()
+            .iter()
+            .zip(&decompose(scaled, 4).unwrap())
+        {
+            assert!((l - m).norm() < 1e-9 * l.norm().max(1.0), "{l:?} {m:?}");
+            for ((i, f), (j, g)) in p.iter().zip(q) {
+                assert!(i == j && (f - g).abs() < 1e-9, "{p:?} {q:?}");
+            }
         }
     }
 }
