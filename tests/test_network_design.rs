@@ -127,6 +127,17 @@ fn the_shipped_designs_are_what_the_command_writes() {
         let command = format!("pgdsl design {} --write FILE", args.join(" "));
         assert!(shipped.contains(&command), "{name}: the header names `{command}`");
     }
+    // IEEE 39's GENROU data (Xl > X''d on 8 of its 9 designed machines) give the field's path
+    // a right-half-plane zero on the detailed machine; NPCC's do not (docs/models.md §7).
+    let header =
+        |name: &str| std::fs::read_to_string(root().join(format!("data/design/{name}.toml"))).unwrap();
+    let practical = header("ieee39_practical");
+    assert_eq!(practical.matches(": zero at ").count(), 8, "{practical}");
+    assert!(
+        practical.contains("#   33_1: zero at 16.4 1/s, the law's chain at 49.6 1/s"),
+        "{practical}"
+    );
+    assert!(!header("npcc_practical").contains("zero at"));
     let stdout = String::from_utf8_lossy(&pgdsl(&[&["design"][..], &NPCC].concat()).stdout).into_owned();
     // NPCC: the 27 one-axis machines are designed, the 21 classical ones named as left out.
     assert_eq!(stdout.matches("Not designed (open loop)").count(), 21, "{stdout}");

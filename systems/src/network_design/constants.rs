@@ -77,16 +77,18 @@ pub struct TradeOff {
 /// coefficient; the steam valve's largest gradient entry).
 pub fn largest_gain(c: &dyn Subsystem) -> f64 {
     let n = c.info().states.len();
-    (0..n)
-        .map(|k| {
-            let at = |sign: f64| {
-                let mut x = vec![0.0; n];
-                x[k] = sign * GRADIENT_STEP;
-                c.control(&x)
-            };
-            ((at(1.0) - at(-1.0)) / (2.0 * GRADIENT_STEP)).abs()
-        })
-        .fold(0.0, f64::max)
+    (0..n).map(|k| gain(c, k).abs()).fold(0.0, f64::max)
+}
+
+/// `∂u/∂x_k` at the origin, by a central difference (exact for a linear law).
+pub fn gain(c: &dyn Subsystem, k: usize) -> f64 {
+    let n = c.info().states.len();
+    let at = |sign: f64| {
+        let mut x = vec![0.0; n];
+        x[k] = sign * GRADIENT_STEP;
+        c.control(&x)
+    };
+    (at(1.0) - at(-1.0)) / (2.0 * GRADIENT_STEP)
 }
 
 /// Every machine's largest gain.

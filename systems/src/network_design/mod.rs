@@ -139,6 +139,25 @@ pub struct NetworkDesign {
     /// `steam_valve_accel`: each machine's largest stable valve lag (s) of its own loop
     /// ([`valve_stage::ValveStage::largest_stable_lag`]); empty for the other loops.
     pub valve_lags: Vec<Option<f64>>,
+    /// Excitation loop: the designed machines whose GENROU/GENSAL data put a right-half-plane
+    /// zero in the field's path of the detailed machine ([`DamperZero`]).
+    pub damper_zeros: Vec<DamperZero>,
+}
+
+/// A designed machine whose `.dyr` record has `X''d < Xl < X'd`: GENROU's subtransient flux
+/// `ψ''_d = γ_d1 E'_q + (1 − γ_d1) ψ_kd` with `γ_d1 = (X''d − Xl)/(X'd − Xl) < 0` gives the path
+/// from the field to the air-gap flux a zero at `s = 1/(|γ_d1| T''d0)` in the right half-plane
+/// (at open circuit, the damper's reaction on the field neglected). A law that inverts the
+/// field's dynamics faster than that is unstable on the detailed machine (`docs/models.md` §7,
+/// "The derived law on a library machine"); the one-axis model the law is designed on has no
+/// damper and no such zero.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DamperZero {
+    pub name: String,
+    /// `1/(|γ_d1| T''d0)` (1/s).
+    pub zero: f64,
+    /// The law's chain rate `|∂v_f/∂ΔP_e| / T'd0` at the operating point (1/s).
+    pub chain_rate: f64,
 }
 
 /// What the practical method's search did.
@@ -434,6 +453,10 @@ pub fn design_network(
         }
         _ => Vec::new(),
     };
+    let damper_zeros = match control_loop {
+        ControlLoop::Excitation => damper_zeros(imported, &chosen, &file, &designed),
+        _ => Vec::new(),
+    };
     let machines = chosen
         .iter()
         .zip(constants)
@@ -455,7 +478,39 @@ pub fn design_network(
         method: options.method,
         chosen: search,
         valve_lags,
+        damper_zeros,
     })
+}
+
+/// The [`DamperZero`]s of the designed machines `chosen` (plant indices, in the file's order).
+fn damper_zeros(
+    imported: &Imported,
+    chosen: &[usize],
+    file: &DesignFile,
+    designed: &DesignedLoop,
+) -> Vec<DamperZero> {
+    let dynamic: Vec<&grid::machines::Machine> = imported.dynamic().collect();
+    let controllers = designed.controllers();
+    (chosen.iter().zip(&file.machines).zip(controllers))
+        .filter_map(|((&k, m), c)| {
+            let source = dynamic.get(k)?;
+            let r = imported
+                .dyr
+                .find(grid::dyr::Role::Machine, source.bus, &source.id)?;
+            if !matches!(r.model.name, "GENROU" | "GENSAL") {
+                return None;
+            }
+            let (x_pp, x_l, x_p) = (r.get("X''d"), r.get("Xl"), r.get("X'd"));
+            let gamma = (x_pp - x_l) / (x_p - x_l);
+            (gamma < 0.0).then(|| DamperZero {
+                name: m.name.clone(),
+                zero: 1.0 / (gamma.abs() * r.get("T''do")),
+                chain_rate: (constants::gain(c, c.info().states.len() - 1)
+                    / imported.plant.machines()[k].t_d0)
+                    .abs(),
+            })
+        })
+        .collect()
 }
 
 /// The paper's shared design constants of `control_loop` (Section 5.1 or 5.2; the valve loop
@@ -541,6 +596,15 @@ impl NetworkDesign {
                 "  {}: |P_e|max = {:.6} (largest P_ij, j != i), |Q_e|max = {:.6} (largest Q_ij)",
                 m.name, m.bounds.p_max, m.bounds.q_max
             ));
+        }
+        if !self.damper_zeros.is_empty() {
+            lines.push("GENROU data (docs/models.md §7): X''d < Xl puts a right-half-plane zero in the field's path of the detailed machine, which the one-axis design model does not have; a law whose chain is faster may be unstable there (`pgdsl modes` on a scenario with machines = \"detailed\" says):".into());
+            for z in &self.damper_zeros {
+                lines.push(format!(
+                    "  {}: zero at {:.1} 1/s, the law's chain at {:.1} 1/s",
+                    z.name, z.zero, z.chain_rate
+                ));
+            }
         }
         for e in &self.excluded {
             lines.push(format!("Not designed (open loop): {}: {}", e.machine, e.reason));
