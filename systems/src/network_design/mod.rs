@@ -148,9 +148,10 @@ pub struct NetworkDesign {
 /// `ψ''_d = γ_d1 E'_q + (1 − γ_d1) ψ_kd` with `γ_d1 = (X''d − Xl)/(X'd − Xl) < 0` gives the path
 /// from the field to the air-gap flux a zero at `s = 1/(|γ_d1| T''d0)` in the right half-plane
 /// (at open circuit, the damper's reaction on the field neglected). A law that inverts the
-/// field's dynamics faster than that is unstable on the detailed machine (`docs/models.md` §7,
-/// "The derived law on a library machine"); the one-axis model the law is designed on has no
-/// damper and no such zero.
+/// field's dynamics at a rate near or beyond it may be unstable on the detailed machine: on
+/// IEEE 39 the practical law is, on every machine whose zero is below 53 s⁻¹ (`docs/models.md`
+/// §7, "The derived law on a library machine"). The one-axis model the law is designed on has
+/// no damper and no such zero.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DamperZero {
     pub name: String,
