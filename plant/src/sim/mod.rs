@@ -479,11 +479,11 @@ impl RunControls<'_> {
     }
 }
 
-fn validate_controls(
+/// One control and one operating-point machine per plant machine.
+pub(super) fn check_counts(
     plant: &Plant,
     op: &OperatingPoint,
     controls: &[MachineControl],
-    scenario: &Scenario,
 ) -> Result<(), SimError> {
     let n = plant.n_machines();
     if controls.len() != n {
@@ -501,6 +501,16 @@ fn validate_controls(
             ),
         });
     }
+    Ok(())
+}
+
+fn validate_controls(
+    plant: &Plant,
+    op: &OperatingPoint,
+    controls: &[MachineControl],
+    scenario: &Scenario,
+) -> Result<(), SimError> {
+    check_counts(plant, op, controls)?;
     let span = scenario.horizon - scenario.t_start;
     for (i, c) in controls.iter().enumerate() {
         let problem = match (&plant.generators()[i], &c.field, &c.turbine) {

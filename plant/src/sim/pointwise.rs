@@ -137,25 +137,15 @@ pub fn closed_loop_rhs(
     evaluate_at(plant, net, op, controls, &law_states, d, t, xz, dxz).map(|_| ())
 }
 
-/// The counts of a point's controls and operating point, and its time.
+/// The counts of a point's controls and operating point ([`super::check_counts`]), and its
+/// time.
 fn check_point(
     plant: &Plant,
     op: &OperatingPoint,
     controls: &[MachineControl],
     t: f64,
 ) -> Result<(), SimError> {
-    let n = plant.n_machines();
-    if controls.len() != n {
-        return Err(SimError::ControlCount {
-            expected: n,
-            got: controls.len(),
-        });
-    }
-    if op.machines.len() != n {
-        return Err(SimError::InvalidScenario {
-            problem: format!("need {n} operating-point machines, got {}", op.machines.len()),
-        });
-    }
+    super::check_counts(plant, op, controls)?;
     if !t.is_finite() {
         return Err(SimError::NonFiniteInput {
             what: "time t".into(),
