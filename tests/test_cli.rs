@@ -185,6 +185,38 @@ fn modes_lists_the_closed_loops_modes() {
     );
 }
 
+/// `--period` gives the sampled loop's modes, `--sampling-bound` the longest stable period;
+/// a controller that samples nothing says so.
+#[test]
+fn modes_of_the_sampled_loop_and_its_bound() {
+    let scenario = "data/scenarios/ieee39_practical.toml";
+    let v = json(&[
+        "modes",
+        scenario,
+        "--controller",
+        "derived",
+        "--period",
+        "0.01",
+        "--json",
+    ]);
+    let a = &v["analyses"][0];
+    assert_eq!(a["period"], 0.01);
+    assert_eq!(a["inputs"].as_array().unwrap().len(), 9);
+    assert_eq!(a["inputs"][0]["kind"], "field");
+    assert!(a["spectral_radius"].as_f64().unwrap() < 1.0, "{a}");
+    let out = ok(&["modes", scenario, "--sampling-bound"]);
+    assert!(
+        out.contains("derived: 9 held commands (9 fields, 0 valves); stable up to 2.09")
+            && out.contains("(sampled at 47.")
+            && out.contains("the mode that fails there"),
+        "{out}"
+    );
+    assert!(
+        out.contains("standard: 0 held commands (0 fields, 0 valves); nothing sampled"),
+        "{out}"
+    );
+}
+
 #[test]
 fn sweep_writes_the_same_csv_with_one_and_two_threads() {
     let dir = scratch("cli", "sweep");
@@ -221,7 +253,7 @@ fn errors_name_the_file_and_the_key() {
     let text =
         std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("data/cases/case1.toml")).unwrap();
     std::fs::write(&bad, text.replace("x = 0.53", "x = -0.53")).unwrap();
-    let cases: [(Vec<&str>, String); 5] = [
+    let cases: [(Vec<&str>, String); 6] = [
         (
             vec!["simulate", s(&bad), "--out", s(&dir)],
             format!("{}: `lines[1].x`: reactance must be positive", bad.display()),
@@ -246,6 +278,10 @@ fn errors_name_the_file_and_the_key() {
                 "100000",
             ],
             "--threads 100000: at most".into(),
+        ),
+        (
+            vec!["modes", "data/cases/case1.toml", "--period", "0"],
+            "--period 0: the sampling period must be positive".into(),
         ),
     ];
     for (args, expected) in cases {

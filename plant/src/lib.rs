@@ -134,8 +134,9 @@ pub use saturation::Saturation;
 pub use scenario::{Disturbance, EventAction, Scenario, TimedEvent};
 pub use sim::{
     ATOL_MAX, LossOfSynchronism, MAX_STEPS_PER_SEGMENT_MAX, Outcome, RTOL_MAX, RTOL_MIN, STRETCH_BYTES,
-    SYNC_LOSS_THRESHOLD_MAX_DEG, SimOptions, SimResult, SimStats, Solver, closed_loop_derivative,
-    closed_loop_rhs, closed_loop_state, closed_loop_state_names, simulate, simulate_from, stretch_steps,
+    SYNC_LOSS_THRESHOLD_MAX_DEG, SampleKind, SimOptions, SimResult, SimStats, Solver, closed_loop_derivative,
+    closed_loop_rhs, closed_loop_rhs_held, closed_loop_state, closed_loop_state_names, sampled_commands,
+    sampled_inputs, simulate, simulate_from, stretch_steps,
 };
 pub use state::{MachineState, STATES_PER_MACHINE, StateVar, state_index};
 pub use summary::{MachineSummary, RunSummary, SettleEnvelope};

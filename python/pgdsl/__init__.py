@@ -395,15 +395,20 @@ class Scenario:
         text = _call(progress, f"cct {self.name}", lambda cb: inner.cct(tol, upper, scan, reclosing, cb))
         return pd.DataFrame(json.loads(text))
 
-    def modes(self, controllers: Optional[Sequence[str]] = None, *, count: int = 10) -> pd.DataFrame:
+    def modes(
+        self, controllers: Optional[Sequence[str]] = None, *, count: int = 10, period: Optional[float] = None
+    ) -> pd.DataFrame:
         """The small-signal modes of each controller's closed loop at the scenario's steady
         state (``pgdsl modes``): one row per mode, the least stable first within each
         controller, with columns ``controller, real, imag, frequency_hz, damping_ratio,
         unstable, participation``. ``participation`` is a list of ``{machine, state, factor}``
         for the ``count`` first modes of each controller, empty for the others.
         ``df.attrs["analyses"]`` holds each controller's ``states``, ``frozen_states`` and
-        ``residual``."""
-        analyses = json.loads(self._select(controllers).modes(count))
+        ``residual``. With ``period``, the laws are sampled every ``period`` s behind a
+        zero-order hold (``pgdsl modes --period``): the modes are ``ln z / period`` of the
+        one-period map's multipliers, and the attrs hold ``spectral_radius`` and ``inputs`` in
+        place of ``residual``."""
+        analyses = json.loads(self._select(controllers).modes(count, period))
         rows = [dict(controller=a["controller"], **m) for a in analyses for m in a["modes"]]
         df = pd.DataFrame(
             rows,
@@ -419,6 +424,17 @@ class Scenario:
         )
         df.attrs["analyses"] = [{k: v for k, v in a.items() if k != "modes"} for a in analyses]
         return df
+
+    def sampling_bound(self, controllers: Optional[Sequence[str]] = None) -> pd.DataFrame:
+        """The longest sampling period (zero-order hold) that keeps each controller's closed
+        loop stable at its steady state (``pgdsl modes --sampling-bound``): one row per
+        controller, ``controller, inputs, stable_up_to, unstable_from, failing_mode``.
+        ``inputs`` lists the held commands (empty: nothing is sampled and there is no bound);
+        ``stable_up_to`` is None when the loop is unstable at 1e-4 s already, and
+        ``unstable_from`` None when it is stable up to 1 s."""
+        bounds = json.loads(self._select(controllers).sampling_bound())
+        columns = ["controller", "inputs", "stable_up_to", "unstable_from", "failing_mode"]
+        return pd.DataFrame(bounds, columns=columns)
 
     def screen(
         self,

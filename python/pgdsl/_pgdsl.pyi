@@ -84,8 +84,11 @@ class Scenario:
         """Per run: `reading, controller, verdict, report` (JSON), `accuracy_warning`,
         `columns` (CSV names) and `data` (bytes of float64 per numeric column, str lists for
         the limit flags)."""
-    def modes(self, count: int = 10) -> str:
-        """JSON, the `analyses` of `pgdsl modes --json`."""
+    def modes(self, count: int = 10, period: Optional[float] = None) -> str:
+        """JSON, the `analyses` of `pgdsl modes --json` (with `period`, of `--period`)."""
+        ...
+    def sampling_bound(self) -> str:
+        """JSON, the `analyses` of `pgdsl modes --sampling-bound --json`."""
         ...
     def cct(
         self,

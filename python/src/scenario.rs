@@ -13,7 +13,7 @@ use serde::Serialize;
 use systems::analysis::screen::{Screening, Shard, ShardSpec, merge, recheck};
 use systems::analysis::{
     AnalysisError, Cct, CctOptions, Interrupt, Prepared, Reclosing, Screen, ScreenOptions, Sweep, case_cct,
-    case_modes, design, prepare,
+    case_modes, case_sampled_modes, case_sampling_bounds, design, prepare,
 };
 use systems::cases::{Case, ControllerKind, LineReading};
 use systems::design_file::DesignedLoop;
@@ -182,9 +182,20 @@ impl Scenario {
     /// The small-signal modes of each controller's closed loop at the scenario's steady state
     /// (JSON, the `analyses` of `pgdsl modes --json`), with the participation factors of the
     /// `count` least stable modes of each.
-    #[pyo3(signature = (count=10))]
-    fn modes(&self, count: usize) -> PyResult<String> {
-        json(&case_modes(&self.case, count).map_err(errors::analysis)?)
+    /// With a `period`, of the loop whose laws are sampled every `period` s (the analyses of
+    /// `pgdsl modes --period`).
+    #[pyo3(signature = (count=10, period=None))]
+    fn modes(&self, count: usize, period: Option<f64>) -> PyResult<String> {
+        match period {
+            None => json(&case_modes(&self.case, count).map_err(errors::analysis)?),
+            Some(h) => json(&case_sampled_modes(&self.case, h, count).map_err(errors::analysis)?),
+        }
+    }
+
+    /// The longest sampling period that keeps each controller's closed loop stable (JSON, the
+    /// `analyses` of `pgdsl modes --sampling-bound --json`).
+    fn sampling_bound(&self) -> PyResult<String> {
+        json(&case_sampling_bounds(&self.case).map_err(errors::analysis)?)
     }
 
     /// The CCT of the scenario's fault for every reading and controller (JSON rows, as

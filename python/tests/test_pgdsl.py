@@ -288,3 +288,20 @@ def test_a_failing_run_is_a_simulation_error():
     sc = pgdsl.Scenario.from_toml(text, "data/scenarios/ieee39_tight.toml")
     with pytest.raises(pgdsl.SimulationError, match="max_steps_per_segment"):
         sc.simulate()
+
+
+def test_sampled_modes_and_the_sampling_bound_give_the_cli_s(cli):
+    path = "data/scenarios/npcc_practical.toml"
+    scenario = pgdsl.Scenario.load(path)
+    df = scenario.modes(["derived"], count=3, period=0.01)
+    theirs = json.loads(cli("modes", path, "--controller", "derived", "--count", "3", "--period", "0.01", "--json"))
+    rows = [m for a in theirs["analyses"] for m in a["modes"]]
+    assert df["real"].tolist() == [m["real"] for m in rows]
+    # At 100 Hz the fields chatter from sample to sample: period-two modes at 50 Hz.
+    assert df[df.unstable].frequency_hz.round(9).eq(50.0).all() and df.unstable.sum() == 3
+    assert df.attrs["analyses"][0]["spectral_radius"] > 1.0
+    bound = scenario.sampling_bound(["derived", "open_loop"])
+    theirs = json.loads(cli("modes", path, "--controller", "derived", "--controller", "open_loop", "--sampling-bound", "--json"))
+    assert bound["stable_up_to"].tolist()[0] == theirs["analyses"][0]["stable_up_to"]
+    assert 0.005 < bound.stable_up_to[0] < 0.01
+    assert bound.inputs[1] == [] and pd.isna(bound.stable_up_to[1])

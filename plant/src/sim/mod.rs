@@ -12,14 +12,18 @@ pub use integrate::{STRETCH_BYTES, stretch_steps};
 pub use options::{
     ATOL_MAX, MAX_STEPS_PER_SEGMENT_MAX, RTOL_MAX, RTOL_MIN, SYNC_LOSS_THRESHOLD_MAX_DEG, SimOptions, Solver,
 };
-pub use pointwise::{closed_loop_derivative, closed_loop_rhs, closed_loop_state, closed_loop_state_names};
+pub use pointwise::{
+    closed_loop_derivative, closed_loop_rhs, closed_loop_rhs_held, closed_loop_state,
+    closed_loop_state_names, sampled_commands, sampled_inputs,
+};
+pub use schedule::SampleKind;
 pub use segment::LossOfSynchronism;
 
 use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 
 use integrate::integrate;
-use schedule::{SampleKind, boundaries};
+use schedule::boundaries;
 use segment::{Held, LawStates, Segment, SyncMonitor, Workspace, inertia_weighted_mean};
 
 use super::control::{Evaluation, FieldInput, MachineControl, TurbineInput};

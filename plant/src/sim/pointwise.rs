@@ -5,7 +5,7 @@ use std::cell::{Cell, RefCell};
 use super::RunControls;
 use super::schedule::SampleKind;
 use super::segment::{Held, LawStates, Segment, SyncMonitor, Workspace};
-use crate::control::MachineControl;
+use crate::control::{Evaluation, FieldInput, MachineControl, TurbineInput};
 use crate::error::Quantity;
 use crate::error::SimError;
 use crate::init::OperatingPoint;
@@ -112,14 +112,153 @@ pub fn closed_loop_rhs(
     xz: &[f64],
     dxz: &mut [f64],
 ) -> Result<(), SimError> {
+    let law_states = check_rhs_call(plant, op, controls, d, t, xz, dxz)?;
+    evaluate_at(plant, net, op, controls, &law_states, d, t, xz, dxz).map(|_| ())
+}
+
+/// The inputs that sampled laws hold between samples, machine after machine (a machine's field
+/// before its valve): the order of [`sampled_commands`] and of the `commands` of
+/// [`closed_loop_rhs_held`]. A continuous law, a library control or a held input is not among
+/// them.
+pub fn sampled_inputs(controls: &[MachineControl]) -> Vec<(usize, SampleKind)> {
+    let sampled = |e: &Evaluation| matches!(e, Evaluation::Sampled { .. });
+    let mut inputs = Vec::new();
+    for (i, c) in controls.iter().enumerate() {
+        if matches!(&c.field, FieldInput::Law { evaluation, .. } if sampled(evaluation)) {
+            inputs.push((i, SampleKind::Field));
+        }
+        if matches!(&c.turbine, TurbineInput::Governor { evaluation, .. } if sampled(evaluation)) {
+            inputs.push((i, SampleKind::Valve));
+        }
+    }
+    inputs
+}
+
+/// The commands every sampled law would hold after a sample at `(t, xz)` (laid out as
+/// [`closed_loop_state`] gives it), in [`sampled_inputs`]' order: the field command `E_f` or
+/// the valve command `P_c`, before limits.
+pub fn sampled_commands(
+    plant: &Plant,
+    net: &ReducedNetwork,
+    op: &OperatingPoint,
+    controls: &[MachineControl],
+    t: f64,
+    xz: &[f64],
+) -> Result<Vec<f64>, SimError> {
+    check_point(plant, op, controls, t)?;
+    let law_states = LawStates::of(plant, controls);
+    check_closed_loop_state(plant, op, &law_states, xz)?;
+    let inputs = sampled_inputs(controls);
+    let mut held = prefault_held(op);
+    RunControls {
+        plant,
+        op,
+        controls,
+        law_states: &law_states,
+    }
+    .sample(net, &inputs, t, xz, &mut held)?;
+    Ok(inputs
+        .iter()
+        .map(|&(i, kind)| match kind {
+            SampleKind::Field => held[i].e_f_command,
+            SampleKind::Valve => held[i].p_c_command,
+        })
+        .collect())
+}
+
+/// The right-hand side of the whole closed loop at `(t, xz)` between two samples: each sampled
+/// law's input held at its entry of `commands` ([`sampled_inputs`]' order), everything else
+/// (continuous laws, the laws' own states, library controls) evaluated at `(t, xz)`. With the
+/// commands of [`sampled_commands`] at the same point it equals [`closed_loop_rhs`].
+#[allow(clippy::too_many_arguments)]
+pub fn closed_loop_rhs_held(
+    plant: &Plant,
+    net: &ReducedNetwork,
+    op: &OperatingPoint,
+    controls: &[MachineControl],
+    d: &[f64],
+    t: f64,
+    xz: &[f64],
+    commands: &[f64],
+    dxz: &mut [f64],
+) -> Result<(), SimError> {
+    let law_states = check_rhs_call(plant, op, controls, d, t, xz, dxz)?;
+    let inputs = sampled_inputs(controls);
+    if commands.len() != inputs.len() {
+        return Err(SimError::InvalidScenario {
+            problem: format!(
+                "need {} held commands (one per sampled input), got {}",
+                inputs.len(),
+                commands.len()
+            ),
+        });
+    }
+    let mut held = prefault_held(op);
+    for (&(i, kind), &v) in inputs.iter().zip(commands) {
+        if !v.is_finite() {
+            let what = match kind {
+                SampleKind::Field => "field",
+                SampleKind::Valve => "valve",
+            };
+            return Err(SimError::NonFiniteInput {
+                what: format!("the held {what} command of machine #{i}"),
+                value: v,
+            });
+        }
+        match kind {
+            SampleKind::Field => held[i].e_f_command = v,
+            SampleKind::Valve => held[i].p_c_command = v,
+        }
+    }
+    evaluate_held(plant, net, op, controls, &law_states, &held, d, t, xz, dxz).map(|_| ())
+}
+
+/// The checks of a right-hand side's arguments: the point, the disturbance, the state and its
+/// derivative's length; the laws' states' layout.
+fn check_rhs_call(
+    plant: &Plant,
+    op: &OperatingPoint,
+    controls: &[MachineControl],
+    d: &[f64],
+    t: f64,
+    xz: &[f64],
+    dxz: &[f64],
+) -> Result<LawStates, SimError> {
     check_point(plant, op, controls, t)?;
     check_disturbance(plant, d)?;
     let law_states = LawStates::of(plant, controls);
+    check_closed_loop_state(plant, op, &law_states, xz)?;
+    if dxz.len() != xz.len() {
+        return Err(SimError::StateLength {
+            expected: xz.len(),
+            got: dxz.len(),
+        });
+    }
+    Ok(law_states)
+}
+
+/// Every machine's held commands at their prefault values.
+fn prefault_held(op: &OperatingPoint) -> Vec<Held> {
+    (op.machines.iter())
+        .map(|m| Held {
+            e_f_command: m.e_f0,
+            p_c_command: m.p_c0,
+        })
+        .collect()
+}
+
+/// A closed-loop state of the right length whose entries are all finite.
+fn check_closed_loop_state(
+    plant: &Plant,
+    op: &OperatingPoint,
+    law_states: &LawStates,
+    xz: &[f64],
+) -> Result<(), SimError> {
     let n = plant.n_states() + law_states.len();
-    if xz.len() != n || dxz.len() != n {
+    if xz.len() != n {
         return Err(SimError::StateLength {
             expected: n,
-            got: xz.len().min(dxz.len()),
+            got: xz.len(),
         });
     }
     super::finite_inputs(plant, &xz[..plant.n_states()], op)?;
@@ -134,7 +273,7 @@ pub fn closed_loop_rhs(
             value: v,
         });
     }
-    evaluate_at(plant, net, op, controls, &law_states, d, t, xz, dxz).map(|_| ())
+    Ok(())
 }
 
 /// The counts of a point's controls and operating point ([`super::check_counts`]), and its
@@ -186,14 +325,7 @@ fn evaluate_at(
     dxz: &mut [f64],
 ) -> Result<Vec<MachineSample>, SimError> {
     let n = plant.n_machines();
-    let mut held: Vec<Held> = op
-        .machines
-        .iter()
-        .map(|m| Held {
-            e_f_command: m.e_f0,
-            p_c_command: m.p_c0,
-        })
-        .collect();
+    let mut held = prefault_held(op);
     let all: Vec<(usize, SampleKind)> = (0..n)
         .flat_map(|i| [(i, SampleKind::Field), (i, SampleKind::Valve)])
         .collect();
@@ -204,6 +336,24 @@ fn evaluate_at(
         law_states,
     };
     run_controls.sample(net, &all, t, xz, &mut held)?;
+    evaluate_held(plant, net, op, controls, law_states, &held, d, t, xz, dxz)
+}
+
+/// One evaluation of the closed loop at `(t, xz)`, every sampled law's input at its `held`
+/// command.
+#[allow(clippy::too_many_arguments)]
+fn evaluate_held(
+    plant: &Plant,
+    net: &ReducedNetwork,
+    op: &OperatingPoint,
+    controls: &[MachineControl],
+    law_states: &LawStates,
+    held: &[Held],
+    d: &[f64],
+    t: f64,
+    xz: &[f64],
+    dxz: &mut [f64],
+) -> Result<Vec<MachineSample>, SimError> {
     let mut sync = SyncMonitor {
         threshold: f64::INFINITY,
         delta0: Vec::new(),
@@ -218,7 +368,7 @@ fn evaluate_at(
         net,
         controls,
         law_states,
-        held: &held,
+        held,
         op,
         d: d.to_vec(),
         nonfinite: Cell::new(None),

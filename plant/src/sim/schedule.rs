@@ -5,9 +5,12 @@ use crate::control::{Evaluation, MachineControl};
 use crate::scenario::{EventAction, Scenario, TimedEvent};
 
 /// Which held input a sample refreshes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum SampleKind {
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SampleKind {
+    /// The field command `E_f`.
     Field,
+    /// The valve command `P_c`.
     Valve,
 }
 

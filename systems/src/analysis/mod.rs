@@ -23,6 +23,7 @@ pub mod cct;
 pub mod certify;
 pub mod modes;
 pub mod run;
+pub mod sampling;
 pub mod screen;
 pub mod sweep;
 pub mod valve_study;
@@ -36,6 +37,10 @@ pub use modes::{ModalAnalysis, Mode, Participation, case_modes, modes};
 pub use run::{
     Prepared, Run, controls, design, ideal_valve_options, prepare, run_setup, simulate_case,
     simulate_case_from, verdict_check,
+};
+pub use sampling::{
+    HeldInput, SampledModes, SamplingBound, case_sampled_modes, case_sampling_bounds, sampled_modes,
+    sampling_bound,
 };
 pub use screen::{Screen, ScreenError, ScreenOptions, Screening};
 pub use sweep::{Cell, CellOutcome, Metric, Parameter, Sweep, SweepResult};

@@ -123,27 +123,116 @@ pub fn modes(
         context: context(LineReading::Single, kind),
         problem,
     };
-    let (plant, _) = run_setup(case, prepared, kind)?;
-    let plant = plant.as_ref();
-    let op = &prepared.op;
-    let controls = controls(case, prepared, kind, design)?;
-    let net = plant
-        .reduce_intact()
-        .map_err(|e| fail(format!("the intact network: {e}")))?;
-    let t = prepared.study.scenario.t_start;
-    let x0 = closed_loop_state(plant, &net, op, &controls, t, &op.state).map_err(|e| fail(e.to_string()))?;
-    let d = vec![0.0; plant.n_machines()];
+    let point = Point::new(case, prepared, kind, design, &fail)?;
+    let n = point.x0.len();
     let f = |x: &[f64]| -> Result<Vec<f64>, AnalysisError> {
         let mut dx = vec![0.0; x.len()];
-        closed_loop_rhs(plant, &net, op, &controls, &d, t, x, &mut dx).map_err(|e| fail(e.to_string()))?;
+        closed_loop_rhs(
+            &point.plant,
+            &point.net,
+            point.op,
+            &point.controls,
+            &point.d,
+            point.t,
+            x,
+            &mut dx,
+        )
+        .map_err(|e| fail(e.to_string()))?;
         Ok(dx)
     };
-    let n = x0.len();
-    let f0 = f(&x0)?;
+    let f0 = f(&point.x0)?;
     let residual = f0.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    let mut jacobian = DMatrix::<f64>::zeros(n, n);
-    let mut x = x0.clone();
-    for k in 0..n {
+    let jacobian = differences(&f, &point.x0, n)?;
+    // A state whose derivative is identically zero (exactly, not up to a tolerance: a held
+    // input's state has no right-hand side at all) only adds an eigenvalue 0.
+    let kept = moving_states(&[&jacobian]);
+    let a = DMatrix::from_fn(kept.len(), kept.len(), |r, c| jacobian[(kept[r], kept[c])]);
+    let names = point.names(&kept, &fail)?;
+    let modes = decompose(a, described, |l| l)
+        .map_err(fail)?
+        .into_iter()
+        .map(|(l, shares)| mode(l, shares, &names))
+        .collect();
+    Ok(ModalAnalysis {
+        controller: kind,
+        states: kept.len(),
+        frozen_states: n - kept.len(),
+        residual,
+        modes,
+    })
+}
+
+/// A closed loop's linearization point: the steady state on the intact network, the
+/// disturbance off, with everything its right-hand side needs.
+pub(super) struct Point<'a> {
+    pub plant: std::borrow::Cow<'a, crate::plant::Plant>,
+    pub op: &'a crate::plant::OperatingPoint,
+    pub controls: Vec<crate::plant::MachineControl>,
+    pub net: crate::plant::ReducedNetwork,
+    pub t: f64,
+    pub d: Vec<f64>,
+    /// The closed loop's state ([`closed_loop_state`]) at the steady state.
+    pub x0: Vec<f64>,
+}
+
+impl<'a> Point<'a> {
+    /// `kind`'s closed loop of `case` at its steady state; `fail` words an error.
+    pub fn new(
+        case: &Case,
+        prepared: &'a Prepared,
+        kind: ControllerKind,
+        design: Option<&DesignedLoop>,
+        fail: &dyn Fn(String) -> AnalysisError,
+    ) -> Result<Self, AnalysisError> {
+        let (plant, _) = run_setup(case, prepared, kind)?;
+        let op = &prepared.op;
+        let controls = controls(case, prepared, kind, design)?;
+        let net = plant
+            .reduce_intact()
+            .map_err(|e| fail(format!("the intact network: {e}")))?;
+        let t = prepared.study.scenario.t_start;
+        let x0 =
+            closed_loop_state(&plant, &net, op, &controls, t, &op.state).map_err(|e| fail(e.to_string()))?;
+        let d = vec![0.0; plant.n_machines()];
+        Ok(Self {
+            plant,
+            op,
+            controls,
+            net,
+            t,
+            d,
+            x0,
+        })
+    }
+
+    /// Each `kept` state's machine and name.
+    pub fn names(
+        &self,
+        kept: &[usize],
+        fail: &dyn Fn(String) -> AnalysisError,
+    ) -> Result<Vec<(String, String)>, AnalysisError> {
+        let all_names = closed_loop_state_names(&self.plant, &self.controls);
+        (kept.iter())
+            .map(|&k| match all_names.get(k) {
+                Some(Some((i, name))) => Ok((self.plant.machines()[*i].name.clone(), name.clone())),
+                _ => Err(fail(format!("state #{k} of the closed loop has no name"))),
+            })
+            .collect()
+    }
+}
+
+/// A function of the closed loop's state (or of the held commands) whose Jacobian is taken.
+pub(super) type Evaluated<'f> = &'f dyn Fn(&[f64]) -> Result<Vec<f64>, AnalysisError>;
+
+/// `∂f/∂x` at `x0` by central differences (`rows` outputs), step `STEP · max(1, |x_k|)`.
+pub(super) fn differences(
+    f: Evaluated<'_>,
+    x0: &[f64],
+    rows: usize,
+) -> Result<DMatrix<f64>, AnalysisError> {
+    let mut jacobian = DMatrix::<f64>::zeros(rows, x0.len());
+    let mut x = x0.to_vec();
+    for k in 0..x0.len() {
         let h = STEP * x0[k].abs().max(1.0);
         x[k] = x0[k] + h;
         let up = f(&x)?;
@@ -154,47 +243,36 @@ pub fn modes(
             jacobian[(r, k)] = (a - b) / (2.0 * h);
         }
     }
-    // A state whose derivative is identically zero (exactly, not up to a tolerance: a held
-    // input's state has no right-hand side at all) only adds an eigenvalue 0.
-    let kept: Vec<usize> = (0..n)
-        .filter(|&r| jacobian.row(r).iter().any(|&v| v != 0.0))
-        .collect();
-    let a = DMatrix::from_fn(kept.len(), kept.len(), |r, c| jacobian[(kept[r], kept[c])]);
-    let all_names = closed_loop_state_names(plant, &controls);
-    let names: Vec<(String, String)> = (kept.iter())
-        .map(|&k| match all_names.get(k) {
-            Some(Some((i, name))) => Ok((plant.machines()[*i].name.clone(), name.clone())),
-            _ => Err(fail(format!("state #{k} of the closed loop has no name"))),
-        })
-        .collect::<Result<_, _>>()?;
-    let modes = decompose(a, described)
-        .map_err(fail)?
-        .into_iter()
-        .map(|(l, shares)| {
-            let norm = l.re.hypot(l.im);
-            Mode {
-                real: l.re,
-                imag: l.im,
-                frequency_hz: l.im / std::f64::consts::TAU,
-                damping_ratio: (norm > ZERO).then(|| -l.re / norm),
-                unstable: norm > ZERO && l.re > MARGINAL * norm.max(1.0),
-                participation: (shares.into_iter())
-                    .map(|(k, factor)| Participation {
-                        machine: names[k].0.clone(),
-                        state: names[k].1.clone(),
-                        factor,
-                    })
-                    .collect(),
-            }
-        })
-        .collect();
-    Ok(ModalAnalysis {
-        controller: kind,
-        states: kept.len(),
-        frozen_states: n - kept.len(),
-        residual,
-        modes,
-    })
+    Ok(jacobian)
+}
+
+/// The states whose row is not exactly zero in every one of `matrices` (each with a row per
+/// state): the others never move.
+pub(super) fn moving_states(matrices: &[&DMatrix<f64>]) -> Vec<usize> {
+    let n = matrices.first().map_or(0, |m| m.nrows());
+    (0..n)
+        .filter(|&r| matrices.iter().any(|m| m.row(r).iter().any(|&v| v != 0.0)))
+        .collect()
+}
+
+/// The [`Mode`] of the eigenvalue `l` (1/s) with its largest participation factors `shares`
+/// (indices into `names`).
+pub(super) fn mode(l: c64, shares: Shares, names: &[(String, String)]) -> Mode {
+    let norm = l.re.hypot(l.im);
+    Mode {
+        real: l.re,
+        imag: l.im,
+        frequency_hz: l.im / std::f64::consts::TAU,
+        damping_ratio: (norm > ZERO).then(|| -l.re / norm),
+        unstable: norm > ZERO && l.re > MARGINAL * norm.max(1.0),
+        participation: (shares.into_iter())
+            .map(|(k, factor)| Participation {
+                machine: names[k].0.clone(),
+                state: names[k].1.clone(),
+                factor,
+            })
+            .collect(),
+    }
 }
 
 /// Scales `a` in place by a diagonal similarity `D⁻¹ a D` (powers of 2, exact) until each
@@ -235,18 +313,24 @@ fn balance(a: &mut DMatrix<f64>) {
 }
 
 /// A mode's largest participation factors: `(state, factor)`, largest first.
-type Shares = Vec<(usize, f64)>;
+pub(super) type Shares = Vec<(usize, f64)>;
 
-/// The eigenvalues of `a` with `Im λ ≥ 0`, the rightmost first, each with its largest
-/// participation factors (for the `described` first ones; empty for the others).
-fn decompose(mut a: DMatrix<f64>, described: usize) -> Result<Vec<(c64, Shares)>, String> {
-    // Balanced, the Jacobian's rows and columns are of one size, though its modes span five
+/// The eigenvalues of `a` with `Im λ ≥ 0`, each mapped to a continuous-time eigenvalue by
+/// `lambda` (the identity for a Jacobian, `ln z / h` for a sampled loop's map), the rightmost
+/// `lambda` first, each with its largest participation factors (for the `described` first
+/// ones; empty for the others).
+pub(super) fn decompose(
+    mut a: DMatrix<f64>,
+    described: usize,
+    lambda: impl Fn(c64) -> c64,
+) -> Result<Vec<(c64, Shares)>, String> {
+    // Balanced, the matrix's rows and columns are of one size, though its modes span five
     // orders of magnitude; the eigenvalues are the same, and so are the participation factors
     // (`v_k w_k` is invariant under a diagonal similarity).
     balance(&mut a);
     let m = a.nrows();
     let matrix = faer::Mat::<f64>::from_fn(m, m, |r, c| a[(r, c)]);
-    let failed = |e| format!("the eigenvalues of the {m}×{m} Jacobian: {e:?}");
+    let failed = |e| format!("the eigenvalues of the {m}×{m} matrix: {e:?}");
     // The eigenvectors only when some mode is to be described.
     let (values, vectors): (Vec<c64>, _) = if described == 0 {
         (matrix.eigenvalues().map_err(failed)?, None)
@@ -258,11 +342,12 @@ fn decompose(mut a: DMatrix<f64>, described: usize) -> Result<Vec<(c64, Shares)>
         (values, Some((eigen.U().to_owned(), left)))
     };
     if let Some(l) = values.iter().find(|l| !(l.re.is_finite() && l.im.is_finite())) {
-        return Err(format!("the Jacobian has a non-finite eigenvalue {l:?}"));
+        return Err(format!("the matrix has a non-finite eigenvalue {l:?}"));
     }
+    let mapped: Vec<c64> = values.iter().map(|&v| lambda(v)).collect();
     let mut order: Vec<usize> = (0..m).filter(|&k| values[k].im >= 0.0).collect();
     order.sort_by(|&p, &q| {
-        (values[q].re.total_cmp(&values[p].re)).then(values[q].im.total_cmp(&values[p].im))
+        (mapped[q].re.total_cmp(&mapped[p].re)).then(mapped[q].im.total_cmp(&mapped[p].im))
     });
     Ok(order
         .into_iter()
@@ -275,7 +360,7 @@ fn decompose(mut a: DMatrix<f64>, described: usize) -> Result<Vec<(c64, Shares)>
                 }
                 _ => Vec::new(),
             };
-            (values[k], shares)
+            (mapped[k], shares)
         })
         .collect())
 }
@@ -303,7 +388,7 @@ mod tests {
     #[test]
     fn a_triangular_matrixs_modes_belong_to_their_own_states() {
         let a = DMatrix::from_row_slice(3, 3, &[-1.0, 2.0, 0.5, 0.0, -5.0, 3.0, 0.0, 0.0, -20.0]);
-        let modes = decompose(a, 3).unwrap();
+        let modes = decompose(a, 3, |l| l).unwrap();
         for (k, (l, shares)) in modes.iter().enumerate() {
             assert!(
                 (l.re - [-1.0, -5.0, -20.0][k]).abs() < 1e-12 && l.im == 0.0,
@@ -320,7 +405,7 @@ mod tests {
     fn an_oscillators_states_share_its_mode() {
         let (w, zeta) = (7.0, 0.1);
         let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * zeta * w]);
-        let modes = decompose(a, 1).unwrap();
+        let modes = decompose(a, 1, |l| l).unwrap();
         assert_eq!(modes.len(), 1);
         let (l, shares) = &modes[0];
         assert!((l.re + zeta * w).abs() < 1e-12, "{l:?}");
@@ -358,17 +443,17 @@ mod tests {
         let raw = faer::Mat::<f64>::from_fn(4, 4, |r, c| a[(r, c)])
             .eigenvalues()
             .unwrap();
-        let ours = decompose(a.clone(), 0).unwrap();
+        let ours = decompose(a.clone(), 0, |l| l).unwrap();
         for (l, _) in &ours {
             let nearest = raw.iter().map(|r| (r - l).norm()).fold(f64::INFINITY, f64::min);
             assert!(nearest < 1e-9 * l.norm().max(1.0), "{l:?} not among {raw:?}");
         }
         let d = [1.0, 1e3, 1e-2, 7.0];
         let scaled = DMatrix::from_fn(4, 4, |r, c| a[(r, c)] * d[c] / d[r]);
-        for ((l, p), (m, q)) in decompose(a, 4)
+        for ((l, p), (m, q)) in decompose(a, 4, |l| l)
             .unwrap()
             .iter()
-            .zip(&decompose(scaled, 4).unwrap())
+            .zip(&decompose(scaled, 4, |l| l).unwrap())
         {
             assert!((l - m).norm() < 1e-9 * l.norm().max(1.0), "{l:?} {m:?}");
             for ((i, f), (j, g)) in p.iter().zip(q) {
