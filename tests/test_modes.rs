@@ -81,3 +81,45 @@ fn the_practical_design_is_stable_on_its_model_and_unstable_on_genrou() {
         );
     }
 }
+
+/// NPCC's practical scenario has two pairs of designed machines on one bus (23_1 and 23_2,
+/// 54_1 and 54_2): their voltage loops' two integrators regulate one voltage, and the
+/// difference of their ζ is a zero mode. With a reactive droop `X_c` in the voltage error
+/// (`[controller.voltage_loop] reactive_droop`, docs/theory.md §8) the two zero modes leave
+/// and only the reference angle of a network without an infinite bus stays. In the run, the
+/// fault leaves 23_1 and 23_2 with reactive powers pulled apart by 1.7 p.u. that nothing
+/// brings back (measured +0.94 and −0.76 p.u. at 10 s); with the droop they end within
+/// 0.02 p.u. of each other.
+#[test]
+fn a_reactive_droop_fixes_the_split_of_two_machines_on_one_bus() {
+    let case = Case::load(root().join("data/scenarios/npcc_practical.toml")).unwrap();
+    let mut droop = case.clone();
+    let vl = droop.controller.voltage_loop.as_mut().unwrap();
+    assert_eq!(vl.reactive_droop, 0.0);
+    vl.reactive_droop = 0.05;
+    let prepared = prepare(&case, LineReading::Single).unwrap();
+    let designed = design(&case, &case.controller.run).unwrap();
+    let zero_modes = |c: &Case| {
+        let a = modes(c, &prepared, ControllerKind::Derived, designed.as_ref(), 0).unwrap();
+        assert_eq!(a.unstable().count(), 0, "{:?}", a.modes.first());
+        a.modes.iter().filter(|m| m.damping_ratio.is_none()).count()
+    };
+    assert_eq!(zero_modes(&case), 3);
+    assert_eq!(zero_modes(&droop), 1);
+    let split = |c: &Case| {
+        let run =
+            systems::analysis::simulate_case(c, &prepared, ControllerKind::Derived, designed.as_ref(), true)
+                .unwrap();
+        assert!(run.metrics.settled, "{}", run.metrics.verdict());
+        let at = |name: &str| {
+            let k = (prepared.study.plant.machines().iter())
+                .position(|m| m.name == name)
+                .unwrap();
+            let q = &run.result.trace.machines[k].q_e;
+            q[q.len() - 1] - q[0]
+        };
+        (at("23_1") - at("23_2")).abs()
+    };
+    assert!(split(&case) > 1.5, "{}", split(&case));
+    assert!(split(&droop) < 0.02, "{}", split(&droop));
+}

@@ -454,6 +454,7 @@ fn the_practical_certificate_holds_and_says_how_much_of_the_post_fault_time_it_c
     moving.controller.voltage_loop = Some(systems::controllers::VoltageLoop {
         time_constant: 0.2,
         range: 0.35,
+        reactive_droop: 0.0,
     });
     let err = systems::analysis::certify(&moving, &prepared, design.as_ref(), &closed).unwrap_err();
     assert!(err.to_string().contains("voltage loop"), "{err}");

@@ -210,6 +210,11 @@ fn bad_controller_and_solver_sections_are_named() {
         "must lie in (0, 90] degrees",
     );
     error(
+        &voltage_loop("time_constant = 0.2\nreactive_droop = -0.05"),
+        "`controller.voltage_loop.reactive_droop`",
+        "must be finite and at least 0",
+    );
+    error(
         &voltage_loop("gain = 1.0"),
         "unknown field `gain`",
         "time_constant",

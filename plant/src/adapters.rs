@@ -179,12 +179,23 @@ impl FieldController for OffsetField {
 /// `(±ζ_max − ζ)/T_V` on it (back-calculation: ζ never winds up past the bound), which keeps
 /// the reference within the region the law was designed for.
 ///
+/// With a reactive droop `X_c`, the error is `e = V_t − V_ref + X_c (Q_e − Q_ref)`, the
+/// reactive current compensation of an AVR: two machines on one bus see one voltage, and
+/// without it their two integrators leave the split of reactive power between them free (a
+/// zero eigenvalue, `docs/theory.md` §8). With it an equilibrium has `X_c ΔQ_e` equal on both,
+/// which fixes the split. `Q_ref` is the steady state's `Q_e`, so the steady state stays an
+/// equilibrium.
+///
 /// `range` must be positive and the other numbers finite (`systems::controllers::with_voltage_loop`
-/// checks them); `time_constant` positive.
+/// checks them); `time_constant` positive, `reactive_droop` at least 0.
 pub struct VoltageTrim {
     pub law: Box<dyn FieldController>,
     /// `V_ref` (p.u.): the terminal voltage of the steady state.
     pub v_ref: f64,
+    /// `X_c` (p.u. of voltage per p.u. of reactive power, system base): 0 for none.
+    pub reactive_droop: f64,
+    /// `Q_ref` (p.u.): the steady state's `Q_e`.
+    pub q_ref: f64,
     /// `1 / S` (rad per p.u.).
     pub inverse_sensitivity: f64,
     /// `T_V` (s).
@@ -194,9 +205,19 @@ pub struct VoltageTrim {
 }
 
 impl VoltageTrim {
+    /// `e = V_t − V_ref + X_c (Q_e − Q_ref)`. Without a droop the reactive power does not
+    /// enter at all (a NaN `Q_e` stays out).
+    fn error(&self, m: &LocalMeasurement) -> f64 {
+        let droop = match self.reactive_droop {
+            0.0 => 0.0,
+            x_c => x_c * (m.q_e - self.q_ref),
+        };
+        m.v_t - self.v_ref + droop
+    }
+
     /// `ζ + e / S`, before the bound.
     fn demand(&self, m: &LocalMeasurement, z: &[f64]) -> f64 {
-        z[0] + self.inverse_sensitivity * (m.v_t - self.v_ref)
+        z[0] + self.inverse_sensitivity * self.error(m)
     }
 
     /// `δ_ref − δ0 = sat(ζ + e / S)` (`max`/`min`, not `clamp`: no panic on a bad range).
@@ -384,6 +405,8 @@ mod tests {
         VoltageTrim {
             law: Box::new(Angle),
             v_ref: 1.05,
+            reactive_droop: 0.0,
+            q_ref: 0.2,
             inverse_sensitivity: 2.0,
             time_constant: 0.2,
             range: 0.3,
@@ -445,6 +468,27 @@ mod tests {
         t.state_derivatives(&at(0.5), &[-0.3], &mut dz);
         assert!(dz[0].abs() < 1e-12, "{dz:?}");
         assert_eq!(t.field_voltage(&at(0.5), &[0.0]), 0.5 + 0.3);
+    }
+
+    /// With a reactive droop the error is `V_t − V_ref + X_c (Q_e − Q_ref)`: more reactive
+    /// power reads as a higher voltage, and at `Q_e = Q_ref` nothing changes.
+    #[test]
+    fn a_reactive_droop_adds_the_reactive_power_to_the_voltage_error() {
+        let t = VoltageTrim {
+            reactive_droop: 0.05,
+            ..trim()
+        };
+        let (mut z, mut dz) = ([f64::NAN], [0.0]);
+        t.initial_states(&at(1.05), &mut z);
+        t.state_derivatives(&at(1.05), &z, &mut dz);
+        assert_eq!((z, dz), ([0.0], [0.0]));
+        let more = LocalMeasurement { q_e: 0.4, ..at(1.05) };
+        t.state_derivatives(&more, &[0.0], &mut dz);
+        assert!((dz[0] - 2.0 * 0.05 * 0.2 / 0.2).abs() < 1e-15, "{dz:?}");
+        // The same as a voltage X_c ΔQ higher without the droop.
+        let mut plain = [0.0];
+        trim().state_derivatives(&at(1.05 + 0.05 * 0.2), &[0.0], &mut plain);
+        assert!((plain[0] - dz[0]).abs() < 1e-12, "{plain:?} {dz:?}");
     }
 
     /// Following the governor moves the power reference by the governor's change of `P_m`, in

@@ -262,7 +262,8 @@ fn paper_turbines(plant: &Plant, placement: &[usize]) -> Result<(), ControllerEr
 }
 
 /// The voltage loop around the derived excitation law ([`VoltageTrim`], `docs/theory.md` §8):
-/// `ζ' = e / (T_V S)`, `δ_ref = δ0 + sat(ζ + e / S)` with `e = V_t − V_ref`, from each
+/// `ζ' = e / (T_V S)`, `δ_ref = δ0 + sat(ζ + e / S)` with `e = V_t − V_ref + X_c (Q_e − Q_e0)`,
+/// from each
 /// machine's own sensitivity `S = −∂V_t/∂δ|_{P_e}` ([`Plant::voltage_angle_sensitivities`]), so
 /// that every machine's loop has the time constant `T_V`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -271,6 +272,9 @@ pub struct VoltageLoop {
     pub time_constant: f64,
     /// `ζ_max` (rad).
     pub range: f64,
+    /// `X_c` (p.u. of voltage per p.u. of reactive power, system base): the reactive droop
+    /// of [`VoltageTrim`], 0 for none.
+    pub reactive_droop: f64,
 }
 
 /// `controls` with every field law wrapped in the voltage loop `vl`, its `V_ref` the
@@ -316,10 +320,13 @@ pub fn with_voltage_loop(
                         sensitivity,
                     });
                 }
+                let steady = plant.measurement(0.0, &op.state, &el, i);
                 FieldInput::Law {
                     controller: Box::new(VoltageTrim {
                         law: controller,
-                        v_ref: plant.measurement(0.0, &op.state, &el, i).v_t,
+                        v_ref: steady.v_t,
+                        reactive_droop: vl.reactive_droop,
+                        q_ref: steady.q_e,
                         inverse_sensitivity: 1.0 / sensitivity,
                         time_constant: vl.time_constant,
                         range: vl.range,

@@ -225,11 +225,7 @@ impl<'a> Point<'a> {
 pub(super) type Evaluated<'f> = &'f dyn Fn(&[f64]) -> Result<Vec<f64>, AnalysisError>;
 
 /// `∂f/∂x` at `x0` by central differences (`rows` outputs), step `STEP · max(1, |x_k|)`.
-pub(super) fn differences(
-    f: Evaluated<'_>,
-    x0: &[f64],
-    rows: usize,
-) -> Result<DMatrix<f64>, AnalysisError> {
+pub(super) fn differences(f: Evaluated<'_>, x0: &[f64], rows: usize) -> Result<DMatrix<f64>, AnalysisError> {
     let mut jacobian = DMatrix::<f64>::zeros(rows, x0.len());
     let mut x = x0.to_vec();
     for k in 0..x0.len() {

@@ -220,6 +220,8 @@ pub(crate) struct VoltageLoopFile {
     pub time_constant: f64,
     /// Degrees; 20 when not given.
     pub range_deg: Option<f64>,
+    /// p.u. of voltage per p.u. of reactive power (system base); 0 when not given.
+    pub reactive_droop: Option<f64>,
 }
 
 /// `[solver]`: tolerances of the integration and thresholds of the verdicts.

@@ -89,9 +89,20 @@ impl Loader<'_> {
                     ),
                 ));
             }
+            let reactive_droop = v.reactive_droop.unwrap_or(0.0);
+            if !(reactive_droop.is_finite() && reactive_droop >= 0.0) {
+                return Err(self.invalid(
+                    "controller.voltage_loop.reactive_droop",
+                    format!(
+                        "must be finite and at least 0 (p.u. of voltage per p.u. of reactive power), got {}",
+                        Num(reactive_droop)
+                    ),
+                ));
+            }
             s.voltage_loop = Some(VoltageLoop {
                 time_constant,
                 range: range_deg.to_radians(),
+                reactive_droop,
             });
         }
         s.parameter_check = match f.parameter_check.as_deref() {
