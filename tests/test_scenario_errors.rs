@@ -215,6 +215,11 @@ fn bad_controller_and_solver_sections_are_named() {
         "must be finite and at least 0",
     );
     error(
+        &voltage_loop("time_constant = 0.2\n[controller.frequency_reference]\ntime_constant = 0.0"),
+        "`controller.frequency_reference.time_constant`",
+        "must be positive",
+    );
+    error(
         &voltage_loop("gain = 1.0"),
         "unknown field `gain`",
         "time_constant",

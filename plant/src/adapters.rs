@@ -267,6 +267,70 @@ impl FieldController for VoltageTrim {
     }
 }
 
+/// A frequency-following reference around a field law (`docs/theory.md` §8, "A frequency
+/// reference that follows the system").
+///
+/// The laws measure `δ − δ0` and `ω` in the frame that turns at the nominal frequency. Next to
+/// an infinite bus the system's frequency is nominal at every equilibrium, and that frame is
+/// the right one. Without one, the governors' droop leaves the system at another frequency
+/// after a change of load or topology. Every machine then runs at `ω_s ≠ 0`, its angle grows as
+/// `ω_s t`, and the law reads that as its own error. This wrapper measures both against a
+/// reference that follows the machine's own speed slowly:
+///
+/// `ω_r' = (ω − ω_r) / T_f`,  `θ' = ω_r`;  the law sees `δ − θ` and `ω − ω_r`,
+///
+/// a first-order lag of time constant `T_f` (the washout of a power system stabilizer's speed
+/// input) and its integral. At an equilibrium of the system `ω_r = ω = ω_s` and `δ − θ` is
+/// constant: the law no longer pulls its machine toward the nominal frequency. Over a swing,
+/// which is much faster than `T_f`, the reference barely moves and the law acts as designed.
+/// The states start at `ω_r = ω` and `θ = 0`.
+pub struct FrequencyFollowing {
+    pub law: Box<dyn FieldController>,
+    /// `T_f` (s), positive.
+    pub time_constant: f64,
+}
+
+impl FrequencyFollowing {
+    /// The measurement against the reference `z = [ω_r, θ]`.
+    fn relative(m: &LocalMeasurement, z: &[f64]) -> LocalMeasurement {
+        LocalMeasurement {
+            delta: m.delta - z[1],
+            omega: m.omega - z[0],
+            ..*m
+        }
+    }
+}
+
+impl FieldController for FrequencyFollowing {
+    fn field_voltage(&self, m: &LocalMeasurement, z: &[f64]) -> f64 {
+        self.law.field_voltage(&Self::relative(m, z), &z[2..])
+    }
+
+    fn n_states(&self) -> usize {
+        2 + self.law.n_states()
+    }
+
+    fn state_names(&self) -> Vec<&'static str> {
+        let mut names = vec!["omega_ref", "theta_ref"];
+        names.extend(self.law.state_names());
+        names
+    }
+
+    fn initial_states(&self, m: &LocalMeasurement, z: &mut [f64]) {
+        z[0] = m.omega;
+        z[1] = 0.0;
+        let relative = Self::relative(m, z);
+        self.law.initial_states(&relative, &mut z[2..]);
+    }
+
+    fn state_derivatives(&self, m: &LocalMeasurement, z: &[f64], dz: &mut [f64]) {
+        dz[0] = (m.omega - z[0]) / self.time_constant;
+        dz[1] = z[0];
+        self.law
+            .state_derivatives(&Self::relative(m, z), &z[2..], &mut dz[2..]);
+    }
+}
+
 /// `P_c = P_c0 + u(x)`, `x = [δ − δ0, ω, P_m − P_m0, X_e − X_e0]` (docs/theory.md §4).
 pub struct ValveAdapter {
     law: ValveLaw,
@@ -489,6 +553,54 @@ mod tests {
         let mut plain = [0.0];
         trim().state_derivatives(&at(1.05 + 0.05 * 0.2), &[0.0], &mut plain);
         assert!((plain[0] - dz[0]).abs() < 1e-12, "{plain:?} {dz:?}");
+    }
+
+    /// The frequency-following reference leaves the steady state alone, makes the law see a
+    /// machine that runs steadily off the nominal frequency as at rest (`ω = ω_r`, `δ − θ`
+    /// fixed), and moves only at `1/T_f` under a swing.
+    #[test]
+    fn a_frequency_following_reference_sees_a_steady_frequency_offset_as_rest() {
+        struct Speed;
+        impl FieldController for Speed {
+            fn field_voltage(&self, m: &LocalMeasurement, _z: &[f64]) -> f64 {
+                m.omega
+            }
+        }
+        let f = FrequencyFollowing {
+            law: Box::new(trim()),
+            time_constant: 10.0,
+        };
+        assert_eq!(f.state_names(), vec!["omega_ref", "theta_ref", "zeta"]);
+        let (mut z, mut dz) = ([f64::NAN; 3], [f64::NAN; 3]);
+        f.initial_states(&at(1.05), &mut z);
+        assert_eq!(z, [0.0, 0.0, 0.0]);
+        assert_eq!(f.field_voltage(&at(1.05), &z), 0.5);
+        f.state_derivatives(&at(1.05), &z, &mut dz);
+        assert_eq!(dz, [0.0, 0.0, 0.0]);
+        // Running at ω_s = 0.01 rad/s for 100 s with the reference caught up: the law sees the
+        // angle it had, and nothing moves.
+        let off = LocalMeasurement {
+            omega: 0.01,
+            delta: 0.5 + 1.0,
+            ..at(1.05)
+        };
+        let z = [0.01, 1.0, 0.0];
+        assert!((f.field_voltage(&off, &z) - 0.5).abs() < 1e-15);
+        f.state_derivatives(&off, &z, &mut dz);
+        assert_eq!(dz[0], 0.0);
+        assert_eq!(dz[1], 0.01);
+        // A swing: ω_r follows at 1/T_f, and the law sees the speed less its reference.
+        let g = FrequencyFollowing {
+            law: Box::new(Speed),
+            time_constant: 10.0,
+        };
+        let swing = LocalMeasurement {
+            omega: 2.0,
+            ..at(1.05)
+        };
+        g.state_derivatives(&swing, &[0.0, 0.0], &mut dz[..2]);
+        assert_eq!(dz[..2], [0.2, 0.0]);
+        assert_eq!(g.field_voltage(&swing, &[0.5, 0.0]), 1.5);
     }
 
     /// Following the governor moves the power reference by the governor's change of `P_m`, in

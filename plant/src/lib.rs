@@ -107,8 +107,8 @@ mod summary;
 mod trace;
 
 pub use adapters::{
-    AcceleratingValveAdapter, ExcitationAdapter, ExcitationLaw, OffsetField, OpeningLaw, ValveAdapter,
-    ValveLaw, VoltageTrim, linear_excitation_law, own_speed_term,
+    AcceleratingValveAdapter, ExcitationAdapter, ExcitationLaw, FrequencyFollowing, OffsetField, OpeningLaw,
+    ValveAdapter, ValveLaw, VoltageTrim, linear_excitation_law, own_speed_term,
 };
 pub use control::{
     ConstantCommand, ConstantField, Evaluation, FieldController, FieldInput, MachineControl, TurbineInput,

@@ -133,7 +133,7 @@ pub enum CertificateError {
     )]
     LibraryMachine { name: String, model: String },
     #[error(
-        "the scenario's voltage loop ([controller.voltage_loop]) moves the law's angle reference, and the certificate checks (50)/(83) about the fixed steady state (docs/theory.md §8); remove the loop for the certificate"
+        "the scenario's voltage loop ([controller.voltage_loop]) or frequency reference ([controller.frequency_reference]) moves the law's angle reference, and the certificate checks (50)/(83) about the fixed steady state (docs/theory.md §8); remove them for the certificate"
     )]
     MovingReference,
     #[error(

@@ -39,8 +39,8 @@ use crate::number::Num;
 use crate::plant::generator::Generator;
 use crate::plant::{
     AcceleratingValveAdapter, ConstantCommand, Evaluation, ExcitationAdapter, FieldController, FieldInput,
-    MachineControl, MachineData, MachineOperatingPoint, OffsetField, OperatingPoint, Plant, TurbineInput,
-    ValveAdapter, VoltageTrim, linear_excitation_law,
+    FrequencyFollowing, MachineControl, MachineData, MachineOperatingPoint, OffsetField, OperatingPoint,
+    Plant, TurbineInput, ValveAdapter, VoltageTrim, linear_excitation_law,
 };
 
 /// Why a design cannot be put on a plant.
@@ -338,6 +338,28 @@ pub fn with_voltage_loop(
         };
     }
     Ok(controls)
+}
+
+/// `controls` with every field law wrapped in a frequency-following reference of time
+/// constant `t_f` (s; [`FrequencyFollowing`], `docs/theory.md` §8), around its voltage loop if
+/// it has one. Inputs other than field laws are left as they are.
+pub fn with_frequency_reference(mut controls: Vec<MachineControl>, t_f: f64) -> Vec<MachineControl> {
+    for c in &mut controls {
+        c.field = match std::mem::replace(&mut c.field, FieldInput::Constant) {
+            FieldInput::Law {
+                controller,
+                evaluation,
+            } => FieldInput::Law {
+                controller: Box::new(FrequencyFollowing {
+                    law: controller,
+                    time_constant: t_f,
+                }),
+                evaluation,
+            },
+            other => other,
+        };
+    }
+    controls
 }
 
 /// Which plant machine each design subsystem controls: by name, and only by name — every

@@ -158,7 +158,7 @@ pub fn certify(
     let Some(design) = design.filter(|_| run.controller.is_derived()) else {
         return Ok(None);
     };
-    if case.controller.voltage_loop.is_some() {
+    if case.controller.voltage_loop.is_some() || case.controller.frequency_reference.is_some() {
         return Err(AnalysisError::Certificate {
             file: case.source.clone(),
             context: context(run.reading, run.controller),

@@ -10,7 +10,7 @@ use super::AnalysisError;
 use crate::cases::{Case, CaseError, ControllerKind, LineReading, Study};
 use crate::controllers::{
     derived_controls, droop_controls, open_loop_controls, printed_excitation_controls, standard_controls,
-    with_voltage_loop,
+    with_frequency_reference, with_voltage_loop,
 };
 use crate::design_file::DesignedLoop;
 use crate::number::Num;
@@ -77,10 +77,14 @@ pub fn controls(
             })?;
             let controls = derived_controls(design, plant, op, evaluation, case.controller.parameter_check)
                 .map_err(controller_error)?;
-            match case.controller.voltage_loop {
-                Some(vl) => with_voltage_loop(controls, plant, op, vl).map_err(controller_error),
-                None => Ok(controls),
-            }
+            let controls = match case.controller.voltage_loop {
+                Some(vl) => with_voltage_loop(controls, plant, op, vl).map_err(controller_error)?,
+                None => controls,
+            };
+            Ok(match case.controller.frequency_reference {
+                Some(t_f) => with_frequency_reference(controls, t_f),
+                None => controls,
+            })
         }
     }
 }

@@ -209,6 +209,16 @@ pub(crate) struct ControllerFile {
     pub parameter_check: Option<String>,
     /// `[controller.voltage_loop]`: the slow voltage loop around the derived excitation law.
     pub voltage_loop: Option<VoltageLoopFile>,
+    /// `[controller.frequency_reference]`: the frequency-following reference of the derived
+    /// excitation laws.
+    pub frequency_reference: Option<FrequencyReferenceFile>,
+}
+
+/// `[controller.frequency_reference]`: the reference's time constant `time_constant` (s).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct FrequencyReferenceFile {
+    pub time_constant: f64,
 }
 
 /// `[controller.voltage_loop]`: the voltage loop of time constant `time_constant`,

@@ -180,6 +180,10 @@ pub struct ControllerSettings {
     /// `[controller.voltage_loop]`: the slow voltage loop around the derived excitation law
     /// (`docs/theory.md` §8); none when not given.
     pub voltage_loop: Option<VoltageLoop>,
+    /// `[controller.frequency_reference] time_constant`: `T_f` (s) of the frequency-following
+    /// reference around the derived excitation laws (`plant::FrequencyFollowing`,
+    /// `docs/theory.md` §8); none when not given.
+    pub frequency_reference: Option<f64>,
 }
 
 impl ControllerSettings {
@@ -194,6 +198,7 @@ impl ControllerSettings {
             design,
             parameter_check: ParameterCheck::Exact,
             voltage_loop: None,
+            frequency_reference: None,
         }
     }
 }

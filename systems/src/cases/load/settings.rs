@@ -105,6 +105,18 @@ impl Loader<'_> {
                 reactive_droop,
             });
         }
+        if let Some(r) = &f.frequency_reference {
+            if control_loop != ControlLoop::Excitation || !s.run.contains(&ControllerKind::Derived) {
+                return Err(self.invalid(
+                    "controller.frequency_reference",
+                    "the frequency-following reference is the derived excitation law's; this scenario runs no derived excitation law",
+                ));
+            }
+            s.frequency_reference = Some(self.positive(
+                "controller.frequency_reference.time_constant".into(),
+                r.time_constant,
+            )?);
+        }
         s.parameter_check = match f.parameter_check.as_deref() {
             None | Some("exact") => ParameterCheck::Exact,
             Some("model_error") => ParameterCheck::ModelError,
