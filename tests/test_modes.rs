@@ -123,3 +123,20 @@ fn a_reactive_droop_fixes_the_split_of_two_machines_on_one_bus() {
     assert!(split(&case) > 1.5, "{}", split(&case));
     assert!(split(&droop) < 0.02, "{}", split(&droop));
 }
+
+/// NPCC's practical design on GENROU machines (`npcc_practical_detailed.toml`): every mode of
+/// the derived closed loop is stable, as the data put no right-half-plane zero in the field's
+/// path (docs/models.md §7), while the standard controls keep the slow unstable mode of the two
+/// IEEEX1 on bus 23.
+#[test]
+fn npcc_practical_design_is_stable_on_genrou() {
+    let derived = analysis("npcc_practical_detailed.toml", ControllerKind::Derived, 1);
+    assert_eq!(derived.unstable().count(), 0, "{:?}", derived.modes.first());
+    let standard = analysis("npcc_practical_detailed.toml", ControllerKind::Standard, 1);
+    let unstable: Vec<_> = standard.unstable().collect();
+    assert_eq!(unstable.len(), 1, "{unstable:?}");
+    assert!(
+        unstable[0].participation[0].machine.starts_with("23_"),
+        "{unstable:?}"
+    );
+}

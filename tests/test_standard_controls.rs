@@ -79,6 +79,38 @@ fn ieee39_practical_design_on_genrou_holds_and_does_not_settle() {
     );
 }
 
+/// NPCC's practical design on its GENROU machines, whose data have `Xl < X''d` (no
+/// right-half-plane zero in the field's path): with the reactive droop and the
+/// frequency-following reference of the scenario (docs/theory.md §8) the law holds and settles
+/// the fault (measured 4.78 s), where the network's own exciters and governors hold it but do
+/// not settle within 10 s. Without those two settings the law holds but does not settle
+/// either: 23_1 and 23_2 drift apart.
+#[test]
+fn npcc_practical_design_on_genrou_holds_and_settles() {
+    assert_eq!(
+        verdicts("npcc_practical_detailed.toml"),
+        pairs(&[
+            ("derived", "held, settled"),
+            ("standard", "held, unsettled"),
+            ("open_loop", "lost 26_1 2.018s"),
+        ])
+    );
+    let mut bare = Case::load(root().join("data/scenarios/npcc_practical_detailed.toml")).unwrap();
+    bare.controller.frequency_reference = None;
+    bare.controller.voltage_loop.as_mut().unwrap().reactive_droop = 0.0;
+    let prepared = prepare(&bare, LineReading::Single).unwrap();
+    let design = systems::analysis::design(&bare, &bare.controller.run).unwrap();
+    let run = simulate_case(
+        &bare,
+        &prepared,
+        systems::cases::ControllerKind::Derived,
+        design.as_ref(),
+        true,
+    )
+    .unwrap();
+    assert_eq!(run.metrics.verdict(), "held, unsettled");
+}
+
 /// IEEE 39's `.dyr` data put the leakage reactance above X''d on 8 of the 9 GENROU machines a
 /// scenario runs: accepted, and named in a warning where the GENROU model runs, not where the
 /// one-axis reduction replaces it.
@@ -103,6 +135,7 @@ fn a_negative_damper_leakage_is_named_where_genrou_runs() {
     );
     assert!(leakage(&warnings("ieee39_practical.toml")).is_empty());
     assert!(leakage(&warnings("npcc.toml")).is_empty());
+    assert!(leakage(&warnings("npcc_practical_detailed.toml")).is_empty());
 }
 
 /// The other shipped networks with their own controls.
