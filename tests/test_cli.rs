@@ -281,7 +281,7 @@ fn errors_name_the_file_and_the_key() {
         ),
         (
             vec!["modes", "data/cases/case1.toml", "--period", "0"],
-            "--period 0: the sampling period must be positive".into(),
+            "sampling period 0 s: must be finite and at least 1e-6 s".into(),
         ),
     ];
     for (args, expected) in cases {

@@ -88,8 +88,8 @@ fn the_practical_design_is_stable_on_its_model_and_unstable_on_genrou() {
 /// (`[controller.voltage_loop] reactive_droop`, docs/theory.md §8) the two zero modes leave
 /// and only the reference angle of a network without an infinite bus stays. In the run, the
 /// fault leaves 23_1 and 23_2 with reactive powers pulled apart by 1.7 p.u. that nothing
-/// brings back (measured +0.94 and −0.76 p.u. at 10 s); with the droop they end within
-/// 0.02 p.u. of each other.
+/// brings back (measured +0.94 and −0.76 p.u. at 10 s); with the droop both end within
+/// 0.02 p.u. of their prefault values, and the run settles sooner.
 #[test]
 fn a_reactive_droop_fixes_the_split_of_two_machines_on_one_bus() {
     let case = Case::load(root().join("data/scenarios/npcc_practical.toml")).unwrap();
@@ -106,7 +106,8 @@ fn a_reactive_droop_fixes_the_split_of_two_machines_on_one_bus() {
     };
     assert_eq!(zero_modes(&case), 3);
     assert_eq!(zero_modes(&droop), 1);
-    let split = |c: &Case| {
+    // Each machine's change of reactive power at 10 s, 23_1's and 23_2's, and the settling time.
+    let run = |c: &Case| {
         let run =
             systems::analysis::simulate_case(c, &prepared, ControllerKind::Derived, designed.as_ref(), true)
                 .unwrap();
@@ -118,10 +119,14 @@ fn a_reactive_droop_fixes_the_split_of_two_machines_on_one_bus() {
             let q = &run.result.trace.machines[k].q_e;
             q[q.len() - 1] - q[0]
         };
-        (at("23_1") - at("23_2")).abs()
+        (at("23_1"), at("23_2"), run.metrics.settling_time.unwrap())
     };
-    assert!(split(&case) > 1.5, "{}", split(&case));
-    assert!(split(&droop) < 0.02, "{}", split(&droop));
+    let (q1, q2, _) = run(&case);
+    assert!((q1 - q2).abs() > 1.5, "{q1} {q2}");
+    // Measured 0.0168 and 0.0004 p.u., settled at 4.70 s (5.17 s without the droop).
+    let (q1, q2, settled) = run(&droop);
+    assert!(q1.abs() < 0.02 && q2.abs() < 0.02, "{q1} {q2}");
+    assert!(settled < 5.0, "{settled}");
 }
 
 /// NPCC's practical design on GENROU machines (`npcc_practical_detailed.toml`): every mode of

@@ -132,11 +132,14 @@ fn npcc_at_100_hz_has_the_period_two_modes_its_simulation_shows() {
     assert!(unstable / stable <= 1.01 + 1e-12, "{bound:?}");
 }
 
-/// IEEE 39's practical design: the small-signal bound (measured 0.02095 s, 47.7 Hz) separates
-/// the simulated runs. Sampled 10 % faster, every field is off its limits after the first
-/// swing (on them at most 1 s in all, measured 0.72 s); 5 % slower, the period-two mode the
-/// bound names keeps some field switching between its limits for most of the 10 s (measured
-/// 6.9 s). The open loop and the standard controls sample nothing and have no bound.
+/// IEEE 39's practical design: the small-signal bound (measured 0.02095 s, 47.7 Hz) is where
+/// the period-two mode's damping vanishes. Sampled 10 % faster, every field is off its limits
+/// after the first swing (on them at most 1 s in all, measured 0.72 s); 5 % slower, that mode
+/// keeps some field switching between its limits for most of the 10 s (measured 6.9 s). The
+/// simulations part a few per cent inside the bound, where the mode is barely damped and the
+/// fault's swing puts the fields on their limits: 0.68 s at 19.5 ms, 4.2 s at 20 ms
+/// (docs/analysis.md). The open loop and the standard controls sample nothing and have no
+/// bound.
 #[test]
 fn ieee39_s_sampling_bound_separates_its_simulations() {
     let case = scenario("ieee39_practical.toml");

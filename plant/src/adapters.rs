@@ -179,15 +179,16 @@ impl FieldController for OffsetField {
 /// `(±ζ_max − ζ)/T_V` on it (back-calculation: ζ never winds up past the bound), which keeps
 /// the reference within the region the law was designed for.
 ///
-/// With a reactive droop `X_c`, the error is `e = V_t − V_ref + X_c (Q_e − Q_ref)`, the
-/// reactive current compensation of an AVR: two machines on one bus see one voltage, and
+/// With a reactive droop `X_c`, the error is `e = V_t − V_ref + X_c (Q_e − Q_ref)`, an AVR's
+/// droop compensation (IEEE 421.5 writes it with `X_C = −X_c`): two machines on one bus see one
+/// voltage, and
 /// without it their two integrators leave the split of reactive power between them free (a
 /// zero eigenvalue, `docs/theory.md` §8). With it an equilibrium has `X_c ΔQ_e` equal on both,
 /// which fixes the split. `Q_ref` is the steady state's `Q_e`, so the steady state stays an
 /// equilibrium.
 ///
-/// `range` must be positive and the other numbers finite (`systems::controllers::with_voltage_loop`
-/// checks them); `time_constant` positive, `reactive_droop` at least 0.
+/// `range` and `time_constant` must be positive, `reactive_droop` at least 0 and the other
+/// numbers finite (`systems::controllers::with_voltage_loop` checks them).
 pub struct VoltageTrim {
     pub law: Box<dyn FieldController>,
     /// `V_ref` (p.u.): the terminal voltage of the steady state.
@@ -280,10 +281,13 @@ impl FieldController for VoltageTrim {
 /// `ω_r' = (ω − ω_r) / T_f`,  `θ' = ω_r`;  the law sees `δ − θ` and `ω − ω_r`,
 ///
 /// a first-order lag of time constant `T_f` (the washout of a power system stabilizer's speed
-/// input) and its integral. At an equilibrium of the system `ω_r = ω = ω_s` and `δ − θ` is
-/// constant: the law no longer pulls its machine toward the nominal frequency. Over a swing,
-/// which is much faster than `T_f`, the reference barely moves and the law acts as designed.
-/// The states start at `ω_r = ω` and `θ = 0`.
+/// input) and its integral. With `δ' = ω`, `(δ − θ)' = T_f ω_r'`: the law's angle is
+/// `δ(0) + T_f (ω_r − ω(0))`, its prefault angle plus `T_f` times the lagged speed, and no
+/// longer grows with the system's angle. At an equilibrium off nominal (`ω_r = ω = ω_s`) the law
+/// sees no speed error and the constant angle error `T_f ω_s`, which a voltage loop around it
+/// absorbs. Over a swing, which is much faster than `T_f`, the reference barely moves and the law
+/// acts as designed. The states start at `ω_r = ω` and `θ = 0`; `δ − θ − T_f ω_r` is conserved,
+/// one zero eigenvalue per machine.
 pub struct FrequencyFollowing {
     pub law: Box<dyn FieldController>,
     /// `T_f` (s), positive.
@@ -556,8 +560,8 @@ mod tests {
     }
 
     /// The frequency-following reference leaves the steady state alone, makes the law see a
-    /// machine that runs steadily off the nominal frequency as at rest (`ω = ω_r`, `δ − θ`
-    /// fixed), and moves only at `1/T_f` under a swing.
+    /// machine that runs steadily off the nominal frequency with no speed error and a constant
+    /// angle (`ω = ω_r`, `δ − θ = δ(0) + T_f ω_s`), and moves only at `1/T_f` under a swing.
     #[test]
     fn a_frequency_following_reference_sees_a_steady_frequency_offset_as_rest() {
         struct Speed;
@@ -577,15 +581,16 @@ mod tests {
         assert_eq!(f.field_voltage(&at(1.05), &z), 0.5);
         f.state_derivatives(&at(1.05), &z, &mut dz);
         assert_eq!(dz, [0.0, 0.0, 0.0]);
-        // Running at ω_s = 0.01 rad/s for 100 s with the reference caught up: the law sees the
-        // angle it had, and nothing moves.
+        // Running at ω_s = 0.01 rad/s with the reference caught up, from the start above: the
+        // conserved `δ − θ − T_f ω_r` puts θ at δ − 0.5 − T_f ω_s. The law sees its prefault
+        // angle plus T_f ω_s, constant, and only θ moves (with the system's angle).
         let off = LocalMeasurement {
             omega: 0.01,
             delta: 0.5 + 1.0,
             ..at(1.05)
         };
-        let z = [0.01, 1.0, 0.0];
-        assert!((f.field_voltage(&off, &z) - 0.5).abs() < 1e-15);
+        let z = [0.01, 1.0 - 10.0 * 0.01, 0.0];
+        assert!((f.field_voltage(&off, &z) - (0.5 + 10.0 * 0.01)).abs() < 1e-15);
         f.state_derivatives(&off, &z, &mut dz);
         assert_eq!(dz[0], 0.0);
         assert_eq!(dz[1], 0.01);

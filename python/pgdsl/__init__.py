@@ -431,7 +431,7 @@ class Scenario:
         controller, ``controller, inputs, stable_up_to, unstable_from, failing_mode``.
         ``inputs`` lists the held commands (empty: nothing is sampled and there is no bound);
         ``stable_up_to`` is None when the loop is unstable at 1e-4 s already, and
-        ``unstable_from`` None when it is stable up to 1 s."""
+        ``unstable_from`` None when it is stable at every period tried, up to 1 s."""
         bounds = json.loads(self._select(controllers).sampling_bound())
         columns = ["controller", "inputs", "stable_up_to", "unstable_from", "failing_mode"]
         return pd.DataFrame(bounds, columns=columns)

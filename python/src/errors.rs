@@ -44,7 +44,9 @@ create_exception!(
 pub fn analysis(e: AnalysisError) -> PyErr {
     let message = e.to_string();
     match e {
-        AnalysisError::Case(_) | AnalysisError::CctOption { .. } => InputError::new_err(message),
+        AnalysisError::Case(_) | AnalysisError::CctOption { .. } | AnalysisError::SamplingPeriod { .. } => {
+            InputError::new_err(message)
+        }
         AnalysisError::DesignFile(_) | AnalysisError::Controller { .. } => DesignError::new_err(message),
         AnalysisError::Simulation { .. }
         | AnalysisError::Certificate { .. }

@@ -35,7 +35,8 @@ pub struct ModesArgs {
     #[arg(long, value_name = "H", conflicts_with = "sampling_bound")]
     period: Option<f64>,
     /// Give, for each controller, the longest sampling period at which its sampled loop is
-    /// stable (searched from 1e-4 s to 1 s).
+    /// stable (periods 1e-4 s · 2^k and 1 s tried, then the first unstable bracket refined to
+    /// 1 %).
     #[arg(long)]
     sampling_bound: bool,
     /// Print one JSON object instead of the tables.
@@ -55,11 +56,6 @@ pub fn run(args: &ModesArgs, out: &mut impl Write) -> Result<(), CliError> {
     let case = selected(Case::load(&args.scenario)?, &args.controllers)?;
     let warnings = case_warnings(&case);
     if let Some(h) = args.period {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(CliError::Usage(format!(
-                "--period {h}: the sampling period must be positive and finite (s)"
-            )));
-        }
         let analyses = case_sampled_modes(&case, h, args.count)?;
         return report(args, out, &case, warnings, &analyses, sampled_table);
     }
@@ -178,7 +174,7 @@ fn bound_table(
             (_, _) if b.inputs.is_empty() => {
                 "nothing sampled: no bound (the continuous modes apply)".to_string()
             }
-            (Some(s), None) => format!("stable at every period up to {s} s"),
+            (Some(s), None) => format!("stable at every period tried, up to {s} s"),
             (None, Some(_)) => format!("unstable already at {SHORTEST} s"),
             (Some(s), Some(u)) => format!(
                 "stable up to {s:.4e} s (sampled at {:.1} Hz or faster), unstable from {u:.4e} s",

@@ -94,6 +94,13 @@ pub enum ControllerError {
         name: String,
         sensitivity: f64,
     },
+    /// A number of the voltage loop or of the frequency reference outside its range.
+    #[error("{what} must be {range}, got {}", Num(*value))]
+    LoopSetting {
+        what: &'static str,
+        range: &'static str,
+        value: f64,
+    },
 }
 
 /// How strictly the design's model parameters must match the plant's machine data.
@@ -301,6 +308,34 @@ pub fn with_voltage_loop(
             machines,
         });
     }
+    let setting = |what, range, value: f64, ok: bool| match ok {
+        true => Ok(()),
+        false => Err(ControllerError::LoopSetting { what, range, value }),
+    };
+    let VoltageLoop {
+        time_constant,
+        range,
+        reactive_droop,
+    } = vl;
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    setting(
+        "the voltage loop's time constant (s)",
+        "positive and finite",
+        time_constant,
+        positive(time_constant),
+    )?;
+    setting(
+        "the voltage loop's range (rad)",
+        "positive and finite",
+        range,
+        positive(range),
+    )?;
+    setting(
+        "the voltage loop's reactive droop",
+        "finite and at least 0",
+        reactive_droop,
+        reactive_droop.is_finite() && reactive_droop >= 0.0,
+    )?;
     let net = plant
         .reduce_intact()
         .map_err(|e| ControllerError::Network(e.to_string()))?;
@@ -341,9 +376,19 @@ pub fn with_voltage_loop(
 }
 
 /// `controls` with every field law wrapped in a frequency-following reference of time
-/// constant `t_f` (s; [`FrequencyFollowing`], `docs/theory.md` §8), around its voltage loop if
-/// it has one. Inputs other than field laws are left as they are.
-pub fn with_frequency_reference(mut controls: Vec<MachineControl>, t_f: f64) -> Vec<MachineControl> {
+/// constant `t_f` (s, positive and finite; [`FrequencyFollowing`], `docs/theory.md` §8), around
+/// its voltage loop if it has one. Inputs other than field laws are left as they are.
+pub fn with_frequency_reference(
+    mut controls: Vec<MachineControl>,
+    t_f: f64,
+) -> Result<Vec<MachineControl>, ControllerError> {
+    if !(t_f.is_finite() && t_f > 0.0) {
+        return Err(ControllerError::LoopSetting {
+            what: "the frequency reference's time constant (s)",
+            range: "positive and finite",
+            value: t_f,
+        });
+    }
     for c in &mut controls {
         c.field = match std::mem::replace(&mut c.field, FieldInput::Constant) {
             FieldInput::Law {
@@ -359,7 +404,7 @@ pub fn with_frequency_reference(mut controls: Vec<MachineControl>, t_f: f64) -> 
             other => other,
         };
     }
-    controls
+    Ok(controls)
 }
 
 /// Which plant machine each design subsystem controls: by name, and only by name — every

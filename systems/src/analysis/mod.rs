@@ -98,6 +98,9 @@ pub enum AnalysisError {
     /// A bad CCT setting (command-line flag or `[cct]` key).
     #[error("CCT option `{option}`: {problem}")]
     CctOption { option: &'static str, problem: String },
+    /// A sampling period the sampled-loop analysis cannot use ([`sampling::sampled_modes`]).
+    #[error("sampling period {period} s: {problem}")]
+    SamplingPeriod { period: f64, problem: String },
     #[error("cannot start a pool of {threads} worker thread(s): {message}")]
     ThreadPool { threads: usize, message: String },
     /// Stopped on request ([`Interrupt`]) before every contingency or cell was done.

@@ -81,10 +81,10 @@ pub fn controls(
                 Some(vl) => with_voltage_loop(controls, plant, op, vl).map_err(controller_error)?,
                 None => controls,
             };
-            Ok(match case.controller.frequency_reference {
-                Some(t_f) => with_frequency_reference(controls, t_f),
-                None => controls,
-            })
+            match case.controller.frequency_reference {
+                Some(t_f) => with_frequency_reference(controls, t_f).map_err(controller_error),
+                None => Ok(controls),
+            }
         }
     }
 }

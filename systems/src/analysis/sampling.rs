@@ -31,9 +31,12 @@ use crate::cases::{Case, ControllerKind, LineReading};
 use crate::design_file::DesignedLoop;
 use crate::plant::{Evaluation, SampleKind, closed_loop_rhs_held, sampled_commands, sampled_inputs};
 
-/// The periods the bound's search tries first: `SHORTEST · 2^k` up to [`LONGEST`] (s).
+/// The periods the bound's search tries first: `SHORTEST · 2^k`, then [`LONGEST`] itself (s).
 pub const SHORTEST: f64 = 1e-4;
 pub const LONGEST: f64 = 1.0;
+/// The shortest period [`sampled_modes`] takes (s): below it `ln z / h` is the round-off of
+/// `z` (about 1e-16) divided by `h`, and a mode at rest could read as unstable.
+pub const MIN_PERIOD: f64 = 1e-6;
 /// The bound's bracket is refined until its ends are within this ratio.
 const BRACKET: f64 = 1.01;
 
@@ -55,10 +58,13 @@ pub struct SampledModes {
     /// States in the map (the plant's and the laws' own, frozen ones left out).
     pub states: usize,
     pub frozen_states: usize,
-    /// The largest `|z|` of the map: below 1 the sampled loop is stable.
+    /// The largest `|z|` of the map. Stability is judged mode by mode ([`Mode::unstable`],
+    /// with its tolerances): a reference angle or two integrators on one quantity give
+    /// `|z| = 1` up to round-off in a stable loop.
     pub spectral_radius: f64,
     /// Every mode as `λ = ln z / h`, the rightmost first; `Im λ` is at most `π/h`, which a
-    /// negative real multiplier reaches (`frequency_hz = 1/(2h)`).
+    /// negative real multiplier reaches (`frequency_hz = 1/(2h)`). A continuous mode faster
+    /// than that is aliased: its `Re λ` is right, its frequency is known only modulo `1/h`.
     pub modes: Vec<Mode>,
 }
 
@@ -76,13 +82,14 @@ pub struct SamplingBound {
     /// The commands the laws hold between samples (empty: nothing is sampled, there is no
     /// bound, and `pgdsl modes` without a period gives the loop's modes).
     pub inputs: Vec<HeldInput>,
-    /// The longest period (s) found stable, with every shorter period of the search stable
-    /// too; `None` if the loop is unstable at the shortest, [`SHORTEST`].
+    /// The longest period (s) found stable, with every shorter period the search tried
+    /// stable too; `None` if the loop is unstable at the shortest, [`SHORTEST`].
     pub stable_up_to: Option<f64>,
     /// The shortest period (s) found unstable, within 1 % above `stable_up_to`; `None` if the
-    /// loop is stable up to [`LONGEST`].
+    /// loop is stable at every period tried, up to [`LONGEST`].
     pub unstable_from: Option<f64>,
-    /// The sampled loop's least stable mode at `unstable_from`.
+    /// The sampled loop's least stable unstable mode at `unstable_from`, with its
+    /// participation factors.
     pub failing_mode: Option<Mode>,
 }
 
@@ -155,10 +162,10 @@ impl Linearized {
     }
 
     /// The modes `ln z / h` of the map at `h`, the `described` least stable with their
-    /// participation factors.
+    /// participation factors, and the largest `|z|`.
     fn modes(&self, h: f64, described: usize) -> Result<(f64, Vec<Mode>), String> {
         let map = self.map(h);
-        let found = decompose(map, described, |z| z.ln() / h)?;
+        let found = decompose(map, described, |z| continuous(z, h))?;
         let radius = (found.iter())
             .map(|(l, _)| (l.re * h).exp())
             .fold(0.0_f64, f64::max);
@@ -168,12 +175,26 @@ impl Linearized {
         Ok((radius, modes))
     }
 
-    /// Whether the sampled loop is stable at `h`, and its least stable mode.
-    fn stable_at(&self, h: f64) -> Result<(bool, Option<Mode>), String> {
-        let (_, modes) = self.modes(h, 1)?;
-        let worst = modes.into_iter().next();
-        Ok((!worst.as_ref().is_some_and(|m| m.unstable), worst))
+    /// Whether the sampled loop is stable at `h`: no mode unstable (the flag is not monotone
+    /// in `Re λ`: a zero mode's round-off may lead the list, unflagged).
+    fn stable_at(&self, h: f64) -> Result<bool, String> {
+        let (_, modes) = self.modes(h, 0)?;
+        Ok(!modes.iter().any(|m| m.unstable))
     }
+
+    /// The least stable of the unstable modes at `h`, with its participation factors.
+    fn failing_mode(&self, h: f64) -> Result<Option<Mode>, String> {
+        let (_, modes) = self.modes(h, self.a.nrows())?;
+        Ok(modes.into_iter().find(|m| m.unstable))
+    }
+}
+
+/// `λ = ln z / h` on the principal branch with `Im λ ≥ 0` (a multiplier on the negative real
+/// axis gives `π/h` whatever the sign of its zero imaginary part); a multiplier of exactly 0 (a
+/// dead-beat state) is taken as the smallest positive normal number, so that `λ` stays finite.
+fn continuous(z: faer::c64, h: f64) -> faer::c64 {
+    let modulus = z.norm().max(f64::MIN_POSITIVE);
+    faer::c64::new(modulus.ln() / h, z.im.abs().atan2(z.re) / h)
 }
 
 /// `Φ + Γ K` for the period `h`, from `exp([A B; 0 0] h)`.
@@ -196,14 +217,15 @@ fn failing(case: &Case, kind: ControllerKind) -> impl Fn(String) -> AnalysisErro
     }
 }
 
-/// A period must be positive and finite.
-fn check_period(case: &Case, kind: ControllerKind, h: f64) -> Result<(), AnalysisError> {
-    if h.is_finite() && h > 0.0 {
+/// A period must be finite and at least [`MIN_PERIOD`].
+fn check_period(h: f64) -> Result<(), AnalysisError> {
+    if h.is_finite() && h >= MIN_PERIOD {
         Ok(())
     } else {
-        Err(failing(case, kind)(format!(
-            "the sampling period must be positive and finite, got {h} s"
-        )))
+        Err(AnalysisError::SamplingPeriod {
+            period: h,
+            problem: format!("must be finite and at least {MIN_PERIOD:e} s"),
+        })
     }
 }
 
@@ -218,7 +240,7 @@ pub fn sampled_modes(
     period: f64,
     described: usize,
 ) -> Result<SampledModes, AnalysisError> {
-    check_period(case, kind, period)?;
+    check_period(period)?;
     let loop_ = Linearized::new(case, prepared, kind, design)?;
     let (spectral_radius, modes) = loop_.modes(period, described).map_err(failing(case, kind))?;
     Ok(SampledModes {
@@ -233,9 +255,10 @@ pub fn sampled_modes(
 }
 
 /// The longest period at which `kind`'s sampled loop in `case` is stable: periods
-/// [`SHORTEST`]`· 2^k` up to [`LONGEST`] until the first unstable one, then the bracket halved
-/// (in the logarithm) to 1 %. A loop stable at some longer period beyond an unstable one is
-/// not looked for.
+/// [`SHORTEST`]`· 2^k`, then [`LONGEST`], until the first unstable one, then the bracket halved
+/// (in the logarithm) to 1 %. Only these periods are tried: a loop stable at some longer
+/// period beyond an unstable one, or unstable in a narrow band between two stable ones, is not
+/// looked for.
 pub fn sampling_bound(
     case: &Case,
     prepared: &Prepared,
@@ -257,30 +280,29 @@ pub fn sampling_bound(
     }
     let mut stable: Option<f64> = None;
     let mut h = SHORTEST;
-    let (mut unstable, mut worst) = loop {
-        let (ok, mode) = loop_.stable_at(h).map_err(&fail)?;
-        if !ok {
-            break (h, mode);
+    let mut unstable = loop {
+        if !loop_.stable_at(h).map_err(&fail)? {
+            break h;
         }
         stable = Some(h);
-        if h * 2.0 > LONGEST * (1.0 + 1e-12) {
+        if h >= LONGEST {
             return Ok(bound(stable, None, None));
         }
-        h *= 2.0;
+        h = (2.0 * h).min(LONGEST);
     };
-    let Some(mut lo) = stable else {
-        return Ok(bound(None, Some(unstable), worst));
-    };
-    while unstable / lo > BRACKET {
-        let mid = (lo * unstable).sqrt();
-        let (ok, mode) = loop_.stable_at(mid).map_err(&fail)?;
-        if ok {
-            lo = mid;
-        } else {
-            (unstable, worst) = (mid, mode);
+    if let Some(mut lo) = stable {
+        while unstable / lo > BRACKET {
+            let mid = (lo * unstable).sqrt();
+            if loop_.stable_at(mid).map_err(&fail)? {
+                lo = mid;
+            } else {
+                unstable = mid;
+            }
         }
+        stable = Some(lo);
     }
-    Ok(bound(Some(lo), Some(unstable), worst))
+    let worst = loop_.failing_mode(unstable).map_err(&fail)?;
+    Ok(bound(stable, Some(unstable), worst))
 }
 
 /// [`sampled_modes`] of every controller of `case`'s run list at `period`.
@@ -336,6 +358,26 @@ mod tests {
         assert!((m(critical) + 1.0).abs() < 1e-12, "{}", m(critical));
     }
 
+    /// `ln z / h` keeps `Im λ ≥ 0` on the negative real axis whatever the sign of the zero
+    /// imaginary part, and stays finite for a multiplier of 0.
+    #[test]
+    fn the_continuous_mode_of_a_multiplier() {
+        let h = 0.01;
+        for im in [0.0, -0.0] {
+            let l = continuous(c64::new(-0.5, im), h);
+            assert!(
+                (l.re - 0.5_f64.ln() / h).abs() < 1e-12 && (l.im - std::f64::consts::PI / h).abs() < 1e-9
+            );
+        }
+        let dead = continuous(c64::new(0.0, 0.0), h);
+        assert!(
+            dead.re.is_finite() && dead.re < -7e4 && dead.im == 0.0,
+            "{dead:?}"
+        );
+        let pair = continuous(c64::from_polar(0.9, 0.3), h);
+        assert!((pair.re - 0.9_f64.ln() / h).abs() < 1e-12 && (pair.im - 30.0).abs() < 1e-12);
+    }
+
     /// A double integrator `x'' = u` under a sampled PD law `u = −4 x − 2 x'` is stable at short
     /// periods with modes near the continuous `A + BK`'s, marginal at h = 1 s and unstable
     /// beyond.
@@ -344,12 +386,12 @@ mod tests {
         let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
         let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
         let k = DMatrix::from_row_slice(1, 2, &[-4.0, -2.0]);
-        let continuous = faer::Mat::<f64>::from_fn(2, 2, |r, c| (&a + &b * &k)[(r, c)])
+        let eigenvalues = faer::Mat::<f64>::from_fn(2, 2, |r, c| (&a + &b * &k)[(r, c)])
             .eigenvalues()
             .unwrap();
         let h = 1e-5;
-        let sampled = decompose(one_period(&a, &b, &k, h), 0, |z| z.ln() / h).unwrap();
-        let top = continuous.iter().find(|l| l.im >= 0.0).unwrap();
+        let sampled = decompose(one_period(&a, &b, &k, h), 0, |z| continuous(z, h)).unwrap();
+        let top = eigenvalues.iter().find(|l| l.im >= 0.0).unwrap();
         assert!(
             (sampled[0].0 - top).norm() < 1e-3,
             "{:?} vs {top:?}",
