@@ -174,14 +174,7 @@ pub fn simulate_from(
     };
     let mut x = x0.to_vec();
     x.resize(plant.n_states() + law_states.len(), 0.0);
-    let mut held: Vec<Held> = op
-        .machines
-        .iter()
-        .map(|m| Held {
-            e_f_command: m.e_f0,
-            p_c_command: m.p_c0,
-        })
-        .collect();
+    let mut held = Held::prefault(op);
     let all_samples: Vec<(usize, SampleKind)> = (0..n)
         .flat_map(|i| [(i, SampleKind::Field), (i, SampleKind::Valve)])
         .collect();

@@ -5,7 +5,7 @@ use std::cell::{Cell, RefCell};
 use super::RunControls;
 use super::schedule::SampleKind;
 use super::segment::{Held, LawStates, Segment, SyncMonitor, Workspace};
-use crate::control::{Evaluation, FieldInput, MachineControl, TurbineInput};
+use crate::control::{Evaluation, MachineControl};
 use crate::error::Quantity;
 use crate::error::SimError;
 use crate::init::OperatingPoint;
@@ -121,14 +121,14 @@ pub fn closed_loop_rhs(
 /// [`closed_loop_rhs_held`]. A continuous law, a library control or a held input is not among
 /// them.
 pub fn sampled_inputs(controls: &[MachineControl]) -> Vec<(usize, SampleKind)> {
-    let sampled = |e: &Evaluation| matches!(e, Evaluation::Sampled { .. });
+    let sampled = |e: Option<Evaluation>| matches!(e, Some(Evaluation::Sampled { .. }));
     let mut inputs = Vec::new();
     for (i, c) in controls.iter().enumerate() {
-        if matches!(&c.field, FieldInput::Law { evaluation, .. } if sampled(evaluation)) {
-            inputs.push((i, SampleKind::Field));
-        }
-        if matches!(&c.turbine, TurbineInput::Governor { evaluation, .. } if sampled(evaluation)) {
-            inputs.push((i, SampleKind::Valve));
+        let (field, valve) = c.evaluations();
+        for (evaluation, kind) in [(field, SampleKind::Field), (valve, SampleKind::Valve)] {
+            if sampled(evaluation) {
+                inputs.push((i, kind));
+            }
         }
     }
     inputs
@@ -149,7 +149,7 @@ pub fn sampled_commands(
     let law_states = LawStates::of(plant, controls);
     check_closed_loop_state(plant, op, &law_states, xz)?;
     let inputs = sampled_inputs(controls);
-    let mut held = prefault_held(op);
+    let mut held = Held::prefault(op);
     RunControls {
         plant,
         op,
@@ -157,12 +157,8 @@ pub fn sampled_commands(
         law_states: &law_states,
     }
     .sample(net, &inputs, t, xz, &mut held)?;
-    Ok(inputs
-        .iter()
-        .map(|&(i, kind)| match kind {
-            SampleKind::Field => held[i].e_f_command,
-            SampleKind::Valve => held[i].p_c_command,
-        })
+    Ok((inputs.iter())
+        .map(|&(i, kind)| *held[i].command_mut(kind))
         .collect())
 }
 
@@ -193,7 +189,7 @@ pub fn closed_loop_rhs_held(
             ),
         });
     }
-    let mut held = prefault_held(op);
+    let mut held = Held::prefault(op);
     for (&(i, kind), &v) in inputs.iter().zip(commands) {
         if !v.is_finite() {
             let what = match kind {
@@ -205,10 +201,7 @@ pub fn closed_loop_rhs_held(
                 value: v,
             });
         }
-        match kind {
-            SampleKind::Field => held[i].e_f_command = v,
-            SampleKind::Valve => held[i].p_c_command = v,
-        }
+        *held[i].command_mut(kind) = v;
     }
     evaluate_held(plant, net, op, controls, &law_states, &held, d, t, xz, dxz).map(|_| ())
 }
@@ -235,16 +228,6 @@ fn check_rhs_call(
         });
     }
     Ok(law_states)
-}
-
-/// Every machine's held commands at their prefault values.
-fn prefault_held(op: &OperatingPoint) -> Vec<Held> {
-    (op.machines.iter())
-        .map(|m| Held {
-            e_f_command: m.e_f0,
-            p_c_command: m.p_c0,
-        })
-        .collect()
 }
 
 /// A closed-loop state of the right length whose entries are all finite.
@@ -325,7 +308,7 @@ fn evaluate_at(
     dxz: &mut [f64],
 ) -> Result<Vec<MachineSample>, SimError> {
     let n = plant.n_machines();
-    let mut held = prefault_held(op);
+    let mut held = Held::prefault(op);
     let all: Vec<(usize, SampleKind)> = (0..n)
         .flat_map(|i| [(i, SampleKind::Field), (i, SampleKind::Valve)])
         .collect();

@@ -8,6 +8,7 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector};
 use ode_solvers::System;
 
+use super::schedule::SampleKind;
 use crate::components::{ExciterDynamics, GovernorDynamics, MachineDynamics, StabilizerDynamics, Vars};
 use crate::control::{Evaluation, FieldInput, MachineControl, TurbineInput};
 use crate::dynamics::{MachineDrive, TurbineDrive, ValveMotion};
@@ -29,6 +30,26 @@ use crate::trace::{LawStateTrace, LimitFlags, MACHINE_COLUMNS, MachineSample, Tr
 pub(crate) struct Held {
     pub e_f_command: f64,
     pub p_c_command: f64,
+}
+
+impl Held {
+    /// Every machine's commands at their prefault values, as a run starts.
+    pub fn prefault(op: &OperatingPoint) -> Vec<Held> {
+        (op.machines.iter())
+            .map(|m| Held {
+                e_f_command: m.e_f0,
+                p_c_command: m.p_c0,
+            })
+            .collect()
+    }
+
+    /// The command a sample of `kind` refreshes.
+    pub fn command_mut(&mut self, kind: SampleKind) -> &mut f64 {
+        match kind {
+            SampleKind::Field => &mut self.e_f_command,
+            SampleKind::Valve => &mut self.p_c_command,
+        }
+    }
 }
 
 /// Loss of synchronism: `|δ_i − δ_i0|` crossed the threshold (with an infinite bus), or

@@ -101,10 +101,21 @@ impl ModalAnalysis {
 
 /// The modes of every controller of `case`'s run list ([`modes`]), on the single reading.
 pub fn case_modes(case: &Case, described: usize) -> Result<Vec<ModalAnalysis>, AnalysisError> {
+    each_controller(case, |prepared, kind, design| {
+        modes(case, prepared, kind, design, described)
+    })
+}
+
+/// `analyse` of every controller of `case`'s run list, on the single reading, with the case's
+/// design.
+pub(super) fn each_controller<T>(
+    case: &Case,
+    analyse: impl Fn(&Prepared, ControllerKind, Option<&DesignedLoop>) -> Result<T, AnalysisError>,
+) -> Result<Vec<T>, AnalysisError> {
     let design = super::run::design(case, &case.controller.run)?;
     let prepared = super::run::prepare(case, LineReading::Single)?;
     (case.controller.run.iter())
-        .map(|&kind| modes(case, &prepared, kind, design.as_ref(), described))
+        .map(|&kind| analyse(&prepared, kind, design.as_ref()))
         .collect()
 }
 
@@ -118,11 +129,7 @@ pub fn modes(
     design: Option<&DesignedLoop>,
     described: usize,
 ) -> Result<ModalAnalysis, AnalysisError> {
-    let fail = |problem: String| AnalysisError::Linearization {
-        file: case.source.clone(),
-        context: context(LineReading::Single, kind),
-        problem,
-    };
+    let fail = failing(case, kind);
     let point = Point::new(case, prepared, kind, design, &fail)?;
     let n = point.x0.len();
     let f = |x: &[f64]| -> Result<Vec<f64>, AnalysisError> {
@@ -160,6 +167,15 @@ pub fn modes(
         residual,
         modes,
     })
+}
+
+/// The linearization error of `kind`'s closed loop in `case`, with its `problem`.
+pub(super) fn failing(case: &Case, kind: ControllerKind) -> impl Fn(String) -> AnalysisError + '_ {
+    move |problem: String| AnalysisError::Linearization {
+        file: case.source.clone(),
+        context: context(LineReading::Single, kind),
+        problem,
+    }
 }
 
 /// A closed loop's linearization point: the steady state on the intact network, the

@@ -25,9 +25,9 @@ use nalgebra::DMatrix;
 use serde::Serialize;
 
 use super::AnalysisError;
-use super::modes::{Mode, Point, decompose, differences, mode, moving_states};
-use super::run::{Prepared, context};
-use crate::cases::{Case, ControllerKind, LineReading};
+use super::modes::{Mode, Point, decompose, differences, each_controller, failing, mode, moving_states};
+use super::run::Prepared;
+use crate::cases::{Case, ControllerKind};
 use crate::design_file::DesignedLoop;
 use crate::plant::{Evaluation, SampleKind, closed_loop_rhs_held, sampled_commands, sampled_inputs};
 
@@ -209,14 +209,6 @@ fn one_period(a: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64>, h: f64) -> D
     phi + gamma * k
 }
 
-fn failing(case: &Case, kind: ControllerKind) -> impl Fn(String) -> AnalysisError + '_ {
-    move |problem: String| AnalysisError::Linearization {
-        file: case.source.clone(),
-        context: context(LineReading::Single, kind),
-        problem,
-    }
-}
-
 /// A period must be finite and at least [`MIN_PERIOD`].
 fn check_period(h: f64) -> Result<(), AnalysisError> {
     if h.is_finite() && h >= MIN_PERIOD {
@@ -311,20 +303,17 @@ pub fn case_sampled_modes(
     period: f64,
     described: usize,
 ) -> Result<Vec<SampledModes>, AnalysisError> {
-    let design = super::run::design(case, &case.controller.run)?;
-    let prepared = super::run::prepare(case, LineReading::Single)?;
-    (case.controller.run.iter())
-        .map(|&kind| sampled_modes(case, &prepared, kind, design.as_ref(), period, described))
-        .collect()
+    check_period(period)?;
+    each_controller(case, |prepared, kind, design| {
+        sampled_modes(case, prepared, kind, design, period, described)
+    })
 }
 
 /// [`sampling_bound`] of every controller of `case`'s run list.
 pub fn case_sampling_bounds(case: &Case) -> Result<Vec<SamplingBound>, AnalysisError> {
-    let design = super::run::design(case, &case.controller.run)?;
-    let prepared = super::run::prepare(case, LineReading::Single)?;
-    (case.controller.run.iter())
-        .map(|&kind| sampling_bound(case, &prepared, kind, design.as_ref()))
-        .collect()
+    each_controller(case, |prepared, kind, design| {
+        sampling_bound(case, prepared, kind, design)
+    })
 }
 
 #[cfg(test)]
